@@ -1,0 +1,11 @@
+find_package(benchmark REQUIRED)
+# Every bench/bench_*.cpp is one Google Benchmark executable; none is part of ctest.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${TRUCKMPC_WARNINGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE truckmpc benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE TRUCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

@@ -1,0 +1,85 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file
+/// Vehicle parameters: the numbers of thesis table 5.1, table 2.1 and section 2.3.
+/// A plain aggregate; the values live in vehicles/*.yaml and are read by io::loadVehicleFile.
+
+#include <string>
+#include <vector>
+
+namespace truckmpc::vehicle {
+
+/// Rigid-body chassis and resistances (thesis table 5.1, eq. 2.10, 2.12).
+struct ChassisParams {
+  double mass_kg = 0.0;                          ///< m [kg]
+  double yaw_inertia_kgm2 = 0.0;                 ///< I about the z axis [kg m^2]
+  double lf_m = 0.0;                             ///< CoG to front axle [m]
+  double lr_m = 0.0;                             ///< CoG to rear axle [m]
+  double track_front_m = 0.0;                    ///< b_f, distance between the front wheels [m]
+  double track_rear_m = 0.0;                     ///< b_r, distance between the rear wheels [m]
+  double width_m = 0.0;                          ///< body width W_V, for the safe-distance rule [m]
+  double cornering_stiffness_front_n_rad = 0.0;  ///< C_f per front wheel [N/rad] (eq. 2.6)
+  double cornering_stiffness_rear_n_rad = 0.0;   ///< C_r per rear wheel [N/rad] (eq. 2.6)
+  double frontal_area_m2 = 0.0;                  ///< A_a [m^2]
+  double drag_coefficient = 0.0;                 ///< C_D [-]
+  double air_density_kg_m3 = 0.0;                ///< rho_a [kg/m^3]
+  double rolling_resistance_coeff = 0.0;         ///< D_r [-]
+  double cog_height_m = 0.0;  ///< CoG height, used only by the optional load transfer [m]
+
+  /// Wheelbase L = l_f + l_r [m].
+  double wheelbase() const { return lf_m + lr_m; }
+};
+
+/// Wheel rotation (thesis eq. 2.25).
+struct WheelParams {
+  double inertia_kgm2 = 0.0;  ///< I_w per wheel [kg m^2]
+  double radius_m = 0.0;      ///< R [m]
+};
+
+/// Burckhardt friction model mu(s) = c1 (1 - exp(-c2 s)) - c3 s (thesis eq. 2.29).
+struct BurckhardtParams {
+  double c1 = 0.0;  ///< [-]
+  double c2 = 0.0;  ///< [-]
+  double c3 = 0.0;  ///< [-]
+};
+
+/// Engine, gearbox, final drive and brakes (thesis section 2.3.1).
+struct PowertrainParams {
+  std::vector<double> gear_ratios;       ///< gamma_G per gear, gear 1 first (table 2.1) [-]
+  double gear_efficiency = 1.0;          ///< eta_G [-]
+  double final_drive_ratio = 0.0;        ///< gamma_f [-]
+  double final_drive_efficiency = 1.0;   ///< eta_f [-]
+  double max_brake_torque_nm = 0.0;      ///< T_Bmax, total over all wheels [N m] (eq. 2.19)
+  double engine_friction_const_nm = 0.0; ///< T_f = const + slope * omega_e (eq. 2.15) [N m]
+  double engine_friction_slope_nm_s_rad = 0.0;  ///< slope of eq. 2.15 [N m s/rad]
+  double upshift_rpm = 0.0;              ///< shift up above this engine speed [rpm]
+  double downshift_rpm = 0.0;            ///< shift down below this engine speed [rpm]
+  double idle_rpm = 0.0;  ///< the engine is held at or above this speed (slipping clutch) [rpm]
+  std::vector<double> torque_map_rpm;    ///< full-load curve abscissae, increasing [rpm]
+  std::vector<double> torque_map_nm;     ///< full-load torque T_emax at torque_map_rpm [N m]
+  /// Share of the brake torque on the front axle [-]; default by static axle load.
+  double brake_share_front = 0.0;
+};
+
+/// PI cruise controller (thesis section 2.3.1, figure 2.4).
+struct CruiseControlParams {
+  double kp_per_mps = 0.0;        ///< proportional gain, pedal per m/s of speed error [1/(m/s)]
+  double ki_per_m = 0.0;          ///< integral gain, pedal per metre of integrated error [1/m]
+  double max_integral = 0.0;      ///< anti-windup bound on the integral's pedal share [-]
+};
+
+/// All parameters of one vehicle.
+struct VehicleParams {
+  std::string name;  ///< free text
+  ChassisParams chassis;
+  WheelParams wheel;
+  BurckhardtParams tyre;
+  PowertrainParams powertrain;
+  CruiseControlParams cruise;
+
+  /// Throws std::invalid_argument naming the first field that is missing its physical range.
+  void validate() const;
+};
+
+}  // namespace truckmpc::vehicle

@@ -1,0 +1,103 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include "truckmpc/io/vehicle_file.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include "io/detail/yaml_reader.hpp"
+
+namespace truckmpc::io {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+vehicle::VehicleParams loadVehicleFile(const std::string& path) {
+  using detail::YamlMap;
+  YamlMap root(detail::loadYamlFile(path), "", path);
+  vehicle::VehicleParams v;
+  v.name = root.string("name");
+  {
+    YamlMap c = root.map("chassis");
+    auto& p = v.chassis;
+    p.mass_kg = c.number("mass_kg", -kInf, kInf);
+    p.yaw_inertia_kgm2 = c.number("yaw_inertia_kgm2", -kInf, kInf);
+    p.lf_m = c.number("lf_m", -kInf, kInf);
+    p.lr_m = c.number("lr_m", -kInf, kInf);
+    p.track_front_m = c.number("track_front_m", -kInf, kInf);
+    p.track_rear_m = c.number("track_rear_m", -kInf, kInf);
+    p.width_m = c.number("width_m", -kInf, kInf);
+    p.cornering_stiffness_front_n_rad = c.number("cornering_stiffness_front_n_rad", -kInf, kInf);
+    p.cornering_stiffness_rear_n_rad = c.number("cornering_stiffness_rear_n_rad", -kInf, kInf);
+    p.frontal_area_m2 = c.number("frontal_area_m2", -kInf, kInf);
+    p.drag_coefficient = c.number("drag_coefficient", -kInf, kInf);
+    p.air_density_kg_m3 = c.number("air_density_kg_m3", -kInf, kInf);
+    p.rolling_resistance_coeff = c.number("rolling_resistance_coeff", -kInf, kInf);
+    p.cog_height_m = c.number("cog_height_m", -kInf, kInf);
+    c.finish();
+  }
+  {
+    YamlMap w = root.map("wheel");
+    v.wheel.inertia_kgm2 = w.number("inertia_kgm2", -kInf, kInf);
+    v.wheel.radius_m = w.number("radius_m", -kInf, kInf);
+    w.finish();
+  }
+  {
+    YamlMap t = root.map("tyre");
+    v.tyre.c1 = t.number("c1", -kInf, kInf);
+    v.tyre.c2 = t.number("c2", -kInf, kInf);
+    v.tyre.c3 = t.number("c3", -kInf, kInf);
+    t.finish();
+  }
+  {
+    YamlMap p = root.map("powertrain");
+    auto& q = v.powertrain;
+    q.gear_ratios = p.numbers("gear_ratios", -kInf, kInf, 1);
+    q.gear_efficiency = p.number("gear_efficiency", -kInf, kInf);
+    q.final_drive_ratio = p.number("final_drive_ratio", -kInf, kInf);
+    q.final_drive_efficiency = p.number("final_drive_efficiency", -kInf, kInf);
+    q.max_brake_torque_nm = p.number("max_brake_torque_nm", -kInf, kInf);
+    q.engine_friction_const_nm = p.number("engine_friction_const_nm", -kInf, kInf);
+    q.engine_friction_slope_nm_s_rad = p.number("engine_friction_slope_nm_s_rad", -kInf, kInf);
+    q.upshift_rpm = p.number("upshift_rpm", -kInf, kInf);
+    q.downshift_rpm = p.number("downshift_rpm", -kInf, kInf);
+    q.idle_rpm = p.number("idle_rpm", -kInf, kInf);
+    q.torque_map_rpm = p.numbers("torque_map_rpm", -kInf, kInf, 2);
+    q.torque_map_nm = p.numbers("torque_map_nm", -kInf, kInf, 2);
+    q.brake_share_front = p.number("brake_share_front", -kInf, kInf);
+    p.finish();
+  }
+  {
+    YamlMap c = root.map("cruise");
+    v.cruise.kp_per_mps = c.number("kp_per_mps", -kInf, kInf);
+    v.cruise.ki_per_m = c.number("ki_per_m", -kInf, kInf);
+    v.cruise.max_integral = c.number("max_integral", -kInf, kInf);
+    c.finish();
+  }
+  root.finish();
+  try {
+    v.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
+  return v;
+}
+
+std::string dataPath(const std::string& relative) {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("TRUCKMPC_DATA_DIR")) {
+    fs::path p = fs::path(env) / relative;
+    if (fs::exists(p)) return p.string();
+  }
+  for (const char* base : {TRUCKMPC_SOURCE_DIR, TRUCKMPC_DATA_INSTALL_DIR}) {
+    fs::path p = fs::path(base) / relative;
+    if (fs::exists(p)) return p.string();
+  }
+  return relative;
+}
+
+vehicle::VehicleParams loadDefaultTruck() { return loadVehicleFile(dataPath("vehicles/truck.yaml")); }
+
+}  // namespace truckmpc::io

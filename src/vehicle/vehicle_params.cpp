@@ -1,0 +1,105 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include "truckmpc/vehicle/vehicle_params.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace truckmpc::vehicle {
+
+namespace {
+void check(const char* field, double v, double lo, double hi) {
+  if (!std::isfinite(v) || v < lo || v > hi) {
+    std::ostringstream s;
+    s.precision(10);
+    s << "field '" << field << "' = " << v << " is not allowed; allowed: a finite number in [" << lo
+      << ", " << hi << "]";
+    throw std::invalid_argument(s.str());
+  }
+}
+void checkPositive(const char* field, double v, double hi) {
+  if (!std::isfinite(v) || v <= 0.0 || v > hi) {
+    std::ostringstream s;
+    s.precision(10);
+    s << "field '" << field << "' = " << v << " is not allowed; allowed: a finite number in (0, "
+      << hi << "]";
+    throw std::invalid_argument(s.str());
+  }
+}
+}  // namespace
+
+void VehicleParams::validate() const {
+  const auto& c = chassis;
+  checkPositive("chassis.mass_kg", c.mass_kg, 1e5);
+  checkPositive("chassis.yaw_inertia_kgm2", c.yaw_inertia_kgm2, 1e7);
+  checkPositive("chassis.lf_m", c.lf_m, 20.0);
+  checkPositive("chassis.lr_m", c.lr_m, 20.0);
+  checkPositive("chassis.track_front_m", c.track_front_m, 4.0);
+  checkPositive("chassis.track_rear_m", c.track_rear_m, 4.0);
+  checkPositive("chassis.width_m", c.width_m, 5.0);
+  checkPositive("chassis.cornering_stiffness_front_n_rad", c.cornering_stiffness_front_n_rad, 1e7);
+  checkPositive("chassis.cornering_stiffness_rear_n_rad", c.cornering_stiffness_rear_n_rad, 1e7);
+  check("chassis.frontal_area_m2", c.frontal_area_m2, 0.0, 50.0);
+  check("chassis.drag_coefficient", c.drag_coefficient, 0.0, 3.0);
+  check("chassis.air_density_kg_m3", c.air_density_kg_m3, 0.0, 5.0);
+  check("chassis.rolling_resistance_coeff", c.rolling_resistance_coeff, 0.0, 0.1);
+  check("chassis.cog_height_m", c.cog_height_m, 0.0, 5.0);
+
+  checkPositive("wheel.inertia_kgm2", wheel.inertia_kgm2, 1e3);
+  checkPositive("wheel.radius_m", wheel.radius_m, 2.0);
+
+  checkPositive("tyre.c1", tyre.c1, 3.0);
+  checkPositive("tyre.c2", tyre.c2, 1e3);
+  check("tyre.c3", tyre.c3, 0.0, 3.0);
+
+  const auto& p = powertrain;
+  if (p.gear_ratios.empty() || p.gear_ratios.size() > 32) {
+    throw std::invalid_argument("field 'powertrain.gear_ratios' must list 1 to 32 gear ratios");
+  }
+  for (std::size_t i = 0; i < p.gear_ratios.size(); ++i) {
+    checkPositive("powertrain.gear_ratios[i]", p.gear_ratios[i], 100.0);
+    if (i > 0 && !(p.gear_ratios[i] < p.gear_ratios[i - 1])) {
+      throw std::invalid_argument("field 'powertrain.gear_ratios' must be strictly decreasing (gear 1 first); entry " +
+                                  std::to_string(i) + " is not");
+    }
+  }
+  check("powertrain.gear_efficiency", p.gear_efficiency, 0.5, 1.0);
+  checkPositive("powertrain.final_drive_ratio", p.final_drive_ratio, 20.0);
+  check("powertrain.final_drive_efficiency", p.final_drive_efficiency, 0.5, 1.0);
+  checkPositive("powertrain.max_brake_torque_nm", p.max_brake_torque_nm, 1e6);
+  check("powertrain.engine_friction_const_nm", p.engine_friction_const_nm, 0.0, 1e3);
+  check("powertrain.engine_friction_slope_nm_s_rad", p.engine_friction_slope_nm_s_rad, 0.0, 10.0);
+  checkPositive("powertrain.idle_rpm", p.idle_rpm, 2000.0);
+  checkPositive("powertrain.downshift_rpm", p.downshift_rpm, 5000.0);
+  checkPositive("powertrain.upshift_rpm", p.upshift_rpm, 5000.0);
+  if (!(p.downshift_rpm >= p.idle_rpm)) {
+    throw std::invalid_argument("field 'powertrain.downshift_rpm' must be at least powertrain.idle_rpm");
+  }
+  // Without hysteresis wider than one ratio step the gearbox would hunt between two gears.
+  for (std::size_t i = 1; i < p.gear_ratios.size(); ++i) {
+    const double rpm_after_upshift = p.upshift_rpm * p.gear_ratios[i] / p.gear_ratios[i - 1];
+    if (!(rpm_after_upshift > p.downshift_rpm)) {
+      throw std::invalid_argument(
+          "fields 'powertrain.upshift_rpm'/'powertrain.downshift_rpm' would make the gearbox hunt: an up-shift "
+          "into gear " + std::to_string(i + 1) + " lands below the down-shift speed");
+    }
+  }
+  if (p.torque_map_rpm.size() < 2 || p.torque_map_rpm.size() != p.torque_map_nm.size()) {
+    throw std::invalid_argument(
+        "fields 'powertrain.torque_map_rpm' and 'powertrain.torque_map_nm' must have the same length, at least 2");
+  }
+  for (std::size_t i = 0; i < p.torque_map_rpm.size(); ++i) {
+    checkPositive("powertrain.torque_map_rpm[i]", p.torque_map_rpm[i], 5000.0);
+    check("powertrain.torque_map_nm[i]", p.torque_map_nm[i], 0.0, 1e4);
+    if (i > 0 && !(p.torque_map_rpm[i] > p.torque_map_rpm[i - 1])) {
+      throw std::invalid_argument("field 'powertrain.torque_map_rpm' must be strictly increasing");
+    }
+  }
+  check("powertrain.brake_share_front", p.brake_share_front, 0.0, 1.0);
+
+  checkPositive("cruise.kp_per_mps", cruise.kp_per_mps, 100.0);
+  check("cruise.ki_per_m", cruise.ki_per_m, 0.0, 100.0);
+  check("cruise.max_integral", cruise.max_integral, 0.0, 1.0);
+}
+
+}  // namespace truckmpc::vehicle

@@ -1,0 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module: tests/<module>/test_*.cpp -> test_<module>.
+set(TRUCKMPC_TEST_MODULES common vehicle reference qp mpc sim io)
+foreach(module ${TRUCKMPC_TEST_MODULES})
+  file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
+  if(module_sources)
+    add_executable(test_${module} ${module_sources})
+    target_compile_options(test_${module} PRIVATE ${TRUCKMPC_WARNINGS})
+    target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(test_${module} PRIVATE truckmpc GTest::gtest GTest::gtest_main)
+    target_compile_definitions(test_${module} PRIVATE
+      TRUCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TRUCKMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      TRUCKMPC_CLI="$<TARGET_FILE:truckmpc_app>")
+    gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+# ALGLIB is an independent QP reference, used by the QP tests only.
+if(TARGET test_qp)
+  find_package(ALGLIB REQUIRED)
+  target_link_libraries(test_qp PRIVATE ALGLIB::ALGLIB)
+endif()
+if(TARGET test_io OR TARGET test_sim)
+  foreach(t test_io test_sim)
+    if(TARGET ${t})
+      target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json)
+      add_dependencies(${t} truckmpc_app)
+    endif()
+  endforeach()
+endif()
+
+# A downstream project finds the installed package and links it.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)

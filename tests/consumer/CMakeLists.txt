@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(truckmpc_consumer LANGUAGES CXX)
+find_package(truckmpc REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE truckmpc::truckmpc)
