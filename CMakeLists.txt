@@ -22,29 +22,56 @@ find_package(CLI11 REQUIRED)
 
 set(TRUCKMPC_WARNINGS -Wall -Wextra -Wpedantic)
 
-# The library: every module's sources, one target. New files are picked up on reconfigure.
-file(GLOB_RECURSE TRUCKMPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-add_library(truckmpc STATIC ${TRUCKMPC_SOURCES})
+# One static library per module, so that a module's tests build without the layers above it.
+# Data flows one way: common <- vehicle <- reference; common <- qp; {vehicle, reference, qp} <- mpc
+# <- sim <- io. New files in src/<module>/ are picked up on reconfigure.
+set(TRUCKMPC_MODULES common vehicle reference qp mpc sim io)
+set(TRUCKMPC_DEPS_common "")
+set(TRUCKMPC_DEPS_vehicle common)
+set(TRUCKMPC_DEPS_reference vehicle)
+set(TRUCKMPC_DEPS_qp common)
+set(TRUCKMPC_DEPS_mpc vehicle reference qp)
+set(TRUCKMPC_DEPS_sim mpc)
+set(TRUCKMPC_DEPS_io sim)
+set(TRUCKMPC_MODULE_TARGETS "")
+foreach(module ${TRUCKMPC_MODULES})
+  file(GLOB_RECURSE module_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${module}/*.cpp)
+  if(NOT module_sources)
+    set(module_sources ${PROJECT_SOURCE_DIR}/cmake/empty.cpp)
+  endif()
+  set(t truckmpc_${module})
+  add_library(${t} STATIC ${module_sources})
+  add_library(truckmpc::${module} ALIAS ${t})
+  target_include_directories(${t}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${t} PRIVATE ${TRUCKMPC_WARNINGS})
+  target_compile_features(${t} PUBLIC cxx_std_20)
+  target_link_libraries(${t} PUBLIC Eigen3::Eigen PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  foreach(dep ${TRUCKMPC_DEPS_${module}})
+    target_link_libraries(${t} PUBLIC truckmpc_${dep})
+  endforeach()
+  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${module})
+  # Where the shipped data (vehicles/, scenarios/, data/, tools/) is found at run time.
+  target_compile_definitions(${t} PRIVATE TRUCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TRUCKMPC_DATA_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/truckmpc")
+  list(APPEND TRUCKMPC_MODULE_TARGETS ${t})
+endforeach()
+# The whole library, as users link it.
+add_library(truckmpc INTERFACE)
 add_library(truckmpc::truckmpc ALIAS truckmpc)
-target_include_directories(truckmpc
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(truckmpc PRIVATE ${TRUCKMPC_WARNINGS})
-target_compile_features(truckmpc PUBLIC cxx_std_20)
-target_link_libraries(truckmpc PUBLIC Eigen3::Eigen PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
-set_target_properties(truckmpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME truckmpc)
-# Where the shipped data (vehicles/, scenarios/, data/, tools/) lives when run from the build tree.
-target_compile_definitions(truckmpc PRIVATE TRUCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TRUCKMPC_DATA_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/truckmpc")
+target_link_libraries(truckmpc INTERFACE ${TRUCKMPC_MODULE_TARGETS})
+set_target_properties(truckmpc PROPERTIES EXPORT_NAME truckmpc)
 
 # The command-line tool.
-add_executable(truckmpc_app apps/truckmpc/main.cpp)
+file(GLOB TRUCKMPC_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/truckmpc/*.cpp)
+add_executable(truckmpc_app ${TRUCKMPC_APP_SOURCES})
 set_target_properties(truckmpc_app PROPERTIES OUTPUT_NAME truckmpc RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_options(truckmpc_app PRIVATE ${TRUCKMPC_WARNINGS})
 target_link_libraries(truckmpc_app PRIVATE truckmpc CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Install and export, so that a downstream project can find_package(truckmpc).
-install(TARGETS truckmpc EXPORT truckmpcTargets
+install(TARGETS truckmpc ${TRUCKMPC_MODULE_TARGETS} EXPORT truckmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS truckmpc_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/truckmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

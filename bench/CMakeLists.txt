@@ -1,11 +1,17 @@
 find_package(benchmark REQUIRED)
-# Every bench/bench_*.cpp is one Google Benchmark executable; none is part of ctest.
+# Every bench/bench_<module>*.cpp is one Google Benchmark executable linking that module; none is
+# part of ctest.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${TRUCKMPC_WARNINGS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(${name} PRIVATE truckmpc benchmark::benchmark)
+  string(REGEX MATCH "^bench_([a-z]+)" _m ${name})
+  set(module ${CMAKE_MATCH_1})
+  if(NOT TARGET truckmpc_${module})
+    message(FATAL_ERROR "${src}: bench files are named bench_<module>[_what].cpp")
+  endif()
+  target_link_libraries(${name} PRIVATE truckmpc_${module} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE TRUCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -9,7 +9,7 @@ foreach(module ${TRUCKMPC_TEST_MODULES})
     add_executable(test_${module} ${module_sources})
     target_compile_options(test_${module} PRIVATE ${TRUCKMPC_WARNINGS})
     target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(test_${module} PRIVATE truckmpc GTest::gtest GTest::gtest_main)
+    target_link_libraries(test_${module} PRIVATE truckmpc_${module} GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${module} PRIVATE
       TRUCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TRUCKMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       TRUCKMPC_CLI="$<TARGET_FILE:truckmpc_app>")

@@ -1,11 +1,11 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
-#include "io/detail/yaml_reader.hpp"
+#include "common/detail/yaml_reader.hpp"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace truckmpc::io::detail {
+namespace truckmpc::detail {
 
 namespace {
 std::string fmt(double v) {
@@ -192,4 +192,4 @@ YAML::Node loadYamlFile(const std::string& file) {
   }
 }
 
-}  // namespace truckmpc::io::detail
+}  // namespace truckmpc::detail

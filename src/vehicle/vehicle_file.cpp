@@ -1,23 +1,22 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
-#include "truckmpc/io/vehicle_file.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
 
-#include <cstdlib>
-#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
-#include "io/detail/yaml_reader.hpp"
+#include "common/detail/yaml_reader.hpp"
+#include "truckmpc/common/data_path.hpp"
 
-namespace truckmpc::io {
+namespace truckmpc::vehicle {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-vehicle::VehicleParams loadVehicleFile(const std::string& path) {
-  using detail::YamlMap;
-  YamlMap root(detail::loadYamlFile(path), "", path);
-  vehicle::VehicleParams v;
+VehicleParams loadVehicleFile(const std::string& path) {
+  using truckmpc::detail::YamlMap;
+  YamlMap root(truckmpc::detail::loadYamlFile(path), "", path);
+  VehicleParams v;
   v.name = root.string("name");
   {
     YamlMap c = root.map("chassis");
@@ -85,19 +84,6 @@ vehicle::VehicleParams loadVehicleFile(const std::string& path) {
   return v;
 }
 
-std::string dataPath(const std::string& relative) {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("TRUCKMPC_DATA_DIR")) {
-    fs::path p = fs::path(env) / relative;
-    if (fs::exists(p)) return p.string();
-  }
-  for (const char* base : {TRUCKMPC_SOURCE_DIR, TRUCKMPC_DATA_INSTALL_DIR}) {
-    fs::path p = fs::path(base) / relative;
-    if (fs::exists(p)) return p.string();
-  }
-  return relative;
-}
+VehicleParams loadDefaultTruck() { return loadVehicleFile(truckmpc::dataPath("vehicles/truck.yaml")); }
 
-vehicle::VehicleParams loadDefaultTruck() { return loadVehicleFile(dataPath("vehicles/truck.yaml")); }
-
-}  // namespace truckmpc::io
+}  // namespace truckmpc::vehicle

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace truckmpc::io::detail {
+namespace truckmpc::detail {
 
 class YamlMap {
  public:
@@ -60,4 +60,4 @@ class YamlMap {
 /// Loads a YAML file; throws std::invalid_argument with the file name and the parser's message.
 YAML::Node loadYamlFile(const std::string& file);
 
-}  // namespace truckmpc::io::detail
+}  // namespace truckmpc::detail

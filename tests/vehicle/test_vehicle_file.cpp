@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "truckmpc/io/vehicle_file.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
 
-namespace truckmpc::io {
+namespace truckmpc::vehicle {
 namespace {
 
 std::string shippedTruckText() {
@@ -91,4 +91,4 @@ TEST(VehicleFile, MissingFileIsNamed) {
 }
 
 }  // namespace
-}  // namespace truckmpc::io
+}  // namespace truckmpc::vehicle
