@@ -52,6 +52,6 @@ powertrain:
 cruise:
   # PI cruise controller (section 2.3.1): pedal = kp (v_ref - v) + integral; tuned so a step of the
   # reference from 5 to 10 m/s takes about 20 s without overshoot (figure 2.4).
-  kp_per_mps: 0.1
-  ki_per_m: 0.005
+  kp_per_mps: 0.05
+  ki_per_m: 0.0003
   max_integral: 0.5

@@ -1,0 +1,32 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// One 1 ms step of the four-wheel plant, cruise controller included (issue 2, item 7: target
+// <= 2 us median). Run with --benchmark_repetitions=10 --benchmark_report_aggregates_only=true.
+#include <benchmark/benchmark.h>
+
+#include "truckmpc/vehicle/four_wheel_plant.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
+
+namespace {
+
+using truckmpc::State;
+using namespace truckmpc::vehicle;
+
+void BM_FourWheelStep(benchmark::State& st) {
+  FourWheelPlant plant(loadDefaultTruck());
+  State z = State::Zero();
+  z[truckmpc::kVx] = 15.0;
+  plant.reset(z);
+  // A mild weave under a speed reference that keeps the truck in its normal operating range.
+  double delta = 0.0, ddelta = 2e-5;
+  for (auto _ : st) {
+    plant.step(15.0, delta);
+    delta += ddelta;
+    if (delta > 0.05 || delta < -0.05) ddelta = -ddelta;
+    benchmark::DoNotOptimize(plant.state().data());
+  }
+}
+BENCHMARK(BM_FourWheelStep);
+
+}  // namespace
+
+BENCHMARK_MAIN();
