@@ -1,17 +1,153 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
+#include "truckmpc/common/data_path.hpp"
+#include "truckmpc/reference/road.hpp"
+#include "truckmpc/reference/scenarios.hpp"
+#include "truckmpc/reference/speed_profile.hpp"
+#include "truckmpc/reference/trajectory.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
 
 namespace truckmpc::app {
 
-// Placeholder until the references command lands.
+namespace {
+
+namespace ref = truckmpc::reference;
+
+std::ofstream openCsv(const std::filesystem::path& p, const char* header) {
+  std::ofstream out(p);
+  if (!out) throw std::invalid_argument("cannot write " + p.string());
+  out.precision(10);
+  out << header << "\n";
+  return out;
+}
+
+struct Scenario {
+  std::string name;
+  ref::Path path;
+  ref::SpeedProfile profile;
+  double duration_s;
+  std::vector<Eigen::Vector2d> control_points;
+};
+
+int runReferences(const std::string& out_dir, bool plot) {
+  namespace fs = std::filesystem;
+  fs::create_directories(out_dir);
+  const auto truck = vehicle::loadDefaultTruck();
+
+  std::vector<Scenario> scenarios;
+  scenarios.push_back({"straight",
+                       ref::makeStraight(0.0, 0.0, 0.0, 300.0),
+                       ref::SpeedProfile::constant(10.0),
+                       20.0,
+                       {}});
+  const ref::LaneChangeSpec lc;
+  const auto [p, q] = ref::laneChangeCurves(lc);
+  scenarios.push_back({"lane_change",
+                       ref::makeLaneChange(lc),
+                       ref::SpeedProfile::constant(10.0),
+                       20.0,
+                       {p.p0, p.p1, p.p2, q.p1, q.p2}});
+  const ref::TurnSpec turn;
+  const ref::Path turn_path = ref::makeTurn(turn);
+  const ref::QuadraticBezier b = ref::turnCurve(turn);
+  scenarios.push_back(
+      {"turn", turn_path, ref::curveSpeedProfile(turn_path, {}), 30.0, {b.p0, b.p1, b.p2}});
+
+  auto paths = openCsv(fs::path(out_dir) / "reference_paths.csv",
+                       "scenario,s_m,x_m,y_m,heading_rad,curvature_1pm");
+  auto waypoints = openCsv(fs::path(out_dir) / "reference_waypoints.csv",
+                           "scenario,i,t_s,s_m,x_m,y_m,psi_rad,vx_mps,vy_mps,yaw_rate_rad_s,a_mps2,"
+                           "delta_rad,curvature_1pm,in_manoeuvre");
+  auto controls = openCsv(fs::path(out_dir) / "reference_control_points.csv", "scenario,x_m,y_m");
+  for (const Scenario& sc : scenarios) {
+    for (const ref::PathPoint& pt : sc.path.sample(0.5)) {
+      paths << sc.name << ',' << pt.s_m << ',' << pt.x_m << ',' << pt.y_m << ',' << pt.heading_rad
+            << ',' << pt.curvature_1pm << '\n';
+    }
+    for (const Eigen::Vector2d& c : sc.control_points) {
+      controls << sc.name << ',' << c.x() << ',' << c.y() << '\n';
+    }
+    const ref::Trajectory t = ref::makeTrajectory(sc.path, sc.profile, truck, {}, sc.duration_s, 0);
+    for (int i = 0; i < t.size(); ++i) {
+      const State& z = t.z[i];
+      const Input& u = t.u[i];
+      const bool in = i >= t.manoeuvre_begin && i < t.manoeuvre_end;
+      waypoints << sc.name << ',' << i << ',' << t.time_s[i] << ',' << t.s_m[i] << ',' << z[kX]
+                << ',' << z[kY] << ',' << z[kPsi] << ',' << z[kVx] << ',' << z[kVy] << ','
+                << z[kYawRate] << ',' << u[kAccel] << ',' << u[kSteer] << ',' << t.curvature_1pm[i]
+                << ',' << (in ? 1 : 0) << '\n';
+    }
+    std::printf("%-12s path %7.1f m, %d waypoints\n", sc.name.c_str(), sc.path.length(),
+                static_cast<int>(sc.duration_s / 0.05 + 0.5) + 1);
+  }
+
+  // The shipped real roads: smoothed centre line, raw points and the road speed profile.
+  auto roads =
+      openCsv(fs::path(out_dir) / "reference_roads.csv", "road,s_m,x_m,y_m,curvature_1pm,v_mps");
+  auto raw_points = openCsv(fs::path(out_dir) / "reference_road_points.csv", "road,x_m,y_m");
+  for (const char* name :
+       {"Norisring_centre", "DEU_Muc_urban_centre", "DEU_Hhr_racetrack_centre"}) {
+    const std::string file = dataPath(std::string("data/roads/") + name + ".csv");
+    const ref::RoadCsv raw = ref::readRoadCsv(file);
+    const ref::Road road = ref::smoothRoad(raw);
+    const ref::SpeedProfile v = ref::roadSpeedProfile(road.path, {});
+    double kmax = 0.0;
+    for (const ref::PathPoint& pt : road.path.sample(0.5)) {
+      kmax = std::max(kmax, std::abs(pt.curvature_1pm));
+      roads << name << ',' << pt.s_m << ',' << pt.x_m << ',' << pt.y_m << ',' << pt.curvature_1pm
+            << ',' << v.speed(pt.s_m) << '\n';
+    }
+    for (std::size_t i = 0; i < raw.x_m.size(); ++i) {
+      raw_points << name << ',' << raw.x_m[i] << ',' << raw.y_m[i] << '\n';
+    }
+    std::printf("%-26s %7.1f m, max |kappa| %.4f 1/m, residual %.3f m\n", name, road.path.length(),
+                kmax, road.residual_rms_m);
+  }
+  for (std::ofstream* f : {&paths, &waypoints, &controls, &roads, &raw_points}) {
+    f->close();
+    if (!*f) throw std::invalid_argument("writing the CSV files in " + out_dir + " failed");
+  }
+  std::printf("wrote %s/reference_*.csv\n", out_dir.c_str());
+
+  if (plot) {
+    const std::string script = dataPath("tools/plot_references.py");
+    if (fs::exists("/usr/bin/python3") && fs::exists(script)) {
+      const std::string cmd =
+          "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null && /usr/bin/python3 '" + script +
+          "' '" + out_dir + "'";
+      if (std::system(cmd.c_str()) != 0) {
+        std::fprintf(stderr,
+                     "truckmpc references: plotting skipped (needs /usr/bin/python3 with "
+                     "matplotlib)\n");
+      }
+    } else {
+      std::fprintf(stderr, "truckmpc references: plotting skipped (no /usr/bin/python3 or %s)\n",
+                   script.c_str());
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 Command addReferencesCommand(CLI::App& app) {
-  auto* sub = app.add_subcommand("references", "(not yet implemented)");
-  return {sub, []() {
-            std::cerr << "truckmpc references: not yet implemented\n";
-            return 1;
-          }};
+  auto* sub = app.add_subcommand(
+      "references", "Write the reference paths, waypoints and speed profiles (CSV, and PNG plots)");
+  auto out = std::make_shared<std::string>("references");
+  auto no_plot = std::make_shared<bool>(false);
+  sub->add_option("--out", *out, "output directory")->capture_default_str();
+  sub->add_flag("--no-plot", *no_plot, "write the CSV files only");
+  return {sub, [out, no_plot]() { return runReferences(*out, !*no_plot); }};
 }
 
 }  // namespace truckmpc::app
