@@ -19,8 +19,9 @@ endforeach()
 
 # ALGLIB is an independent QP reference, used by the QP tests only.
 if(TARGET test_qp)
-  find_package(ALGLIB REQUIRED)
-  target_link_libraries(test_qp PRIVATE ALGLIB::ALGLIB)
+  find_package(ALGLIB REQUIRED)  # Debian's config sets ALGLIB_INCLUDE_DIRS and ALGLIB_LIB only
+  target_include_directories(test_qp SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
+  target_link_libraries(test_qp PRIVATE ${ALGLIB_LIB})
 endif()
 if(TARGET test_io OR TARGET test_sim)
   foreach(t test_io test_sim)

@@ -19,5 +19,7 @@ struct Command {
 Command addDemoCommand(CLI::App& app);        // demo.cpp
 Command addQpCommand(CLI::App& app);          // qp.cpp
 Command addReferencesCommand(CLI::App& app);  // references.cpp
+Command addRunCommand(CLI::App& app);         // run.cpp
+Command addSuiteCommand(CLI::App& app);       // suite.cpp
 
 }  // namespace truckmpc::app

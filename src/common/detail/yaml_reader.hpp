@@ -42,6 +42,8 @@ class YamlMap {
   /// A sequence of mappings.
   std::vector<YamlMap> maps(const std::string& key);
   bool has(const std::string& key) const;
+  /// Marks a key as read (for a field the caller parses from the raw node itself).
+  void touch(const std::string& key) { used_.insert(key); }
   /// Throws if the mapping holds a key that was never asked for.
   void finish() const;
 

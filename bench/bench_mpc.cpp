@@ -1,0 +1,98 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// One whole control step (linearise, condense, constraints, solve) against the horizon, the
+// analogue of thesis figure 5.2. The closed loop runs on the bicycle plant along a curving,
+// dynamically inconsistent reference (kinematic steering), started 0.3 m off the path, so that
+// soft bounds and rate limits become active as in a real run. Reported per horizon: median (the
+// benchmark's own), and p99 / max of the per-step times as counters, plus the phase shares.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "truckmpc/mpc/mpc_controller.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
+
+namespace {
+
+using namespace truckmpc;
+
+struct Loop {
+  std::vector<State> z_ref;
+  std::vector<Input> u_ref;
+};
+
+// A sinusoidal road at 10 m/s with the kinematic references of thesis eq. 4.7-4.10.
+Loop makeReference(int n, double dt, double L) {
+  Loop l;
+  const double v = 10.0;
+  for (int i = 0; i < n; ++i) {
+    const double x = v * dt * i;
+    const double y = 3.0 * std::sin(x / 40.0);
+    const double psi = std::atan(3.0 / 40.0 * std::cos(x / 40.0));
+    const double kappa = -3.0 / 1600.0 * std::sin(x / 40.0);
+    State z;
+    z << x, y, psi, v, 0.0, v * kappa;
+    l.z_ref.push_back(z);
+    l.u_ref.push_back(Input(0.0, std::atan(L * kappa)));
+  }
+  return l;
+}
+
+void BM_MpcStep(benchmark::State& st) {
+  const int H = static_cast<int>(st.range(0));
+  const auto params = vehicle::loadDefaultTruck();
+  mpc::MpcSettings s;
+  s.horizon = H;
+  mpc::MpcController ctrl(params, s);
+  const vehicle::BicycleModel plant(params);
+  const int n = 4000;
+  const Loop ref = makeReference(n + H + 2, s.dt_s, params.chassis.wheelbase());
+  State z = ref.z_ref[0];
+  z[kY] += 0.3;
+  Input u_prev = ref.u_ref[0];
+  int k = 0;
+  std::vector<double> times;
+  times.reserve(1 << 20);
+  mpc::MpcTiming sum;
+  for (auto _ : st) {
+    mpc::MpcInput in;
+    in.z0 = z;
+    in.z_ref = std::span<const State>(ref.z_ref).subspan(k, H + 1);
+    in.u_ref = std::span<const Input>(ref.u_ref).subspan(k, H + 1);
+    in.u_prev = u_prev;
+    const auto& r = ctrl.step(in);
+    st.PauseTiming();
+    times.push_back(r.timing.total_us);
+    sum.linearise_us += r.timing.linearise_us;
+    sum.condense_us += r.timing.condense_us;
+    sum.constraints_us += r.timing.constraints_us;
+    sum.solve_us += r.timing.solve_us;
+    sum.total_us += r.timing.total_us;
+    z = plant.step(z, r.u, s.dt_s);
+    u_prev = r.u;
+    if (++k >= n) {  // restart the run
+      k = 0;
+      z = ref.z_ref[0];
+      z[kY] += 0.3;
+      u_prev = ref.u_ref[0];
+      ctrl.reset();
+    }
+    st.ResumeTiming();
+  }
+  std::sort(times.begin(), times.end());
+  if (!times.empty()) {
+    st.counters["median_us"] = times[times.size() / 2];
+    st.counters["p99_us"] = times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
+    st.counters["max_us"] = times.back();
+    st.counters["share_linearise"] = sum.linearise_us / sum.total_us;
+    st.counters["share_condense"] = sum.condense_us / sum.total_us;
+    st.counters["share_constraints"] = sum.constraints_us / sum.total_us;
+    st.counters["share_solve"] = sum.solve_us / sum.total_us;
+  }
+}
+BENCHMARK(BM_MpcStep)->Arg(5)->Arg(10)->Arg(15)->Arg(18)->Arg(20)->Arg(25)->Arg(30)->Arg(40)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

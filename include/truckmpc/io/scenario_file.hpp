@@ -1,0 +1,49 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file
+/// Scenario files (scenarios/*.yaml): a road, a speed profile, the plant(s), the controller's
+/// settings, other vehicles, noise, start offset, duration and seed; optional `variants` that
+/// override any of these. The schema is documented in docs/scenarios.md. Loading is strict: an
+/// unknown key, a wrong type or an out-of-range value throws std::invalid_argument naming the
+/// file and the field.
+
+#include <string>
+#include <vector>
+
+#include "truckmpc/reference/trajectory.hpp"
+#include "truckmpc/sim/simulator.hpp"
+#include "truckmpc/vehicle/vehicle_params.hpp"
+
+namespace truckmpc::io {
+
+/// One fully-resolved run of a scenario file (one variant, one plant).
+struct ScenarioRun {
+  std::string scenario;   ///< the file's `name`
+  std::string variant;    ///< the variant's `name`, empty for a file without variants
+  std::string road_type;  ///< straight, lane_change, turn or csv
+  vehicle::VehicleParams vehicle;
+  reference::Trajectory trajectory;
+  sim::RunSpec spec;      ///< spec.name = scenario[/variant]/plant
+};
+
+/// A scenario file: its runs (variants x plants).
+struct ScenarioFile {
+  std::string name;
+  std::string description;
+  std::string path;
+  std::vector<ScenarioRun> runs;
+};
+
+/// Options applied on top of the file (from the command line).
+struct ScenarioOverrides {
+  std::vector<sim::PlantKind> plants;  ///< empty: the file's `plants`
+  int horizon = 0;                     ///< 0: the file's
+  long long seed = -1;                 ///< < 0: the file's
+  std::string variant;                 ///< empty: every variant
+};
+
+/// Loads, validates and resolves a scenario file (builds every trajectory).
+ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& overrides = {});
+
+}  // namespace truckmpc::io

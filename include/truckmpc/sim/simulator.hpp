@@ -1,0 +1,195 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file
+/// The closed loop of thesis chapter 6: a plant (the bicycle model at its own step, or the
+/// four-wheel plant at 1 ms) stepped continuously from start to end, never re-initialised, the
+/// MPC every T_s with zero-order hold, other vehicles on scripted kinematic motion, optional
+/// position noise and a start offset.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "truckmpc/common/types.hpp"
+#include "truckmpc/mpc/mpc_controller.hpp"
+#include "truckmpc/reference/trajectory.hpp"
+#include "truckmpc/vehicle/bicycle_model.hpp"
+#include "truckmpc/vehicle/vehicle_params.hpp"
+
+namespace truckmpc::sim {
+
+enum class PlantKind { kBicycle, kFourWheel };
+const char* toString(PlantKind p) noexcept;
+
+/// A scripted change of another vehicle's speed: from t_s on it accelerates or brakes at
+/// |accel_mps2| until it reaches speed_mps.
+struct SpeedChange {
+  double t_s = 0.0;        ///< start time [s]
+  double speed_mps = 0.0;  ///< target speed [m/s]
+  double accel_mps2 = 1.0; ///< magnitude of the acceleration used [m/s^2]
+};
+
+/// A scripted lane change of another vehicle: from t_s on its lateral offset (to the left of its
+/// initial heading) moves by offset_m over duration_s along a smooth cosine profile.
+struct LaneShift {
+  double t_s = 0.0;         ///< start time [s]
+  double offset_m = 3.5;    ///< lateral displacement, positive to the left [m]
+  double duration_s = 6.0;  ///< [s]
+};
+
+/// Another vehicle: kinematic motion along its initial heading with scripted speed and lateral
+/// offset.
+struct ScriptedVehicle {
+  std::string name = "vehicle";
+  double x_m = 0.0, y_m = 0.0;  ///< initial position of its reference point (CoG) [m]
+  double heading_rad = 0.0;     ///< direction of its lane [rad]
+  double speed_mps = 0.0;       ///< initial speed [m/s]
+  double width_m = 2.55;        ///< W_P [m]
+  std::vector<SpeedChange> speed_changes;
+  std::vector<LaneShift> lane_shifts;
+};
+
+/// The pose and speed of a scripted vehicle at time t.
+struct VehiclePose {
+  double x_m = 0.0, y_m = 0.0, heading_rad = 0.0, speed_mps = 0.0;
+};
+/// Evaluates the script at time t_s (closed form, piecewise; no integration drift).
+VehiclePose poseAt(const ScriptedVehicle& v, double t_s) noexcept;
+
+/// How the four-wheel plant realises the MPC's acceleration command a.
+enum class LongitudinalInterface {
+  /// Thesis section 5.1: the cruise controller gets the velocity reference v + a T_R. With a
+  /// cruise controller tuned to figure 2.4 (about 20 s for a 5 m/s step) this realises only a
+  /// small fraction of a within one control period (see docs/simulator.md).
+  kCruiseLookahead,
+  /// An acceleration interface, as production trucks have: the pedal that gives m a plus the
+  /// resistances through the powertrain's own maps (feedforward), plus the cruise controller's PI
+  /// on the planned speed v(t_k) + a (t - t_k). The default.
+  kAccelerationFeedforward,
+};
+const char* toString(LongitudinalInterface i) noexcept;
+
+/// Which cornering stiffness the controller's prediction model uses.
+enum class PredictionTyres {
+  /// The plant's own small-slip stiffness: table 5.1 for the bicycle plant, (c1 c2 - c3) F_z of
+  /// the Burckhardt curve at the static wheel load for the four-wheel plant. The default.
+  kMatched,
+  /// Always table 5.1 (the thesis, whose four-wheel tyres are 10-19 times stiffer than that).
+  kTable51,
+};
+const char* toString(PredictionTyres t) noexcept;
+
+/// Everything that defines one closed-loop run.
+struct RunSpec {
+  std::string name = "run";
+  PlantKind plant = PlantKind::kFourWheel;
+  double duration_s = 30.0;  ///< simulated time [s]
+  /// Bicycle plant: its own integration step and integrator (default: RK4 at 10 ms, more
+  /// accurate than the controller's Euler prediction at 50 ms; Euler at 50 ms is the thesis').
+  double bicycle_dt_s = 0.01;
+  vehicle::Integrator bicycle_integrator = vehicle::Integrator::kRk4;
+  /// Heading integration of the plant (both plants).
+  vehicle::HeadingMode plant_heading = vehicle::HeadingMode::kYawRateState;
+  /// Four-wheel plant: the MPC's acceleration a becomes the cruise controller's velocity
+  /// reference v + a T_R (thesis section 5.1) [s].
+  double cruise_lookahead_s = 0.5;
+  LongitudinalInterface longitudinal = LongitudinalInterface::kAccelerationFeedforward;
+  PredictionTyres prediction_tyres = PredictionTyres::kMatched;
+  /// Optional steering actuator limited to this rate [rad/s]; 0 = ideal (delta applied directly).
+  double steering_actuator_rate_rad_s = 0.0;
+  /// White Gaussian noise on the X and Y the controller sees [m]; 0 = exact state.
+  double position_noise_std_m = 0.0;
+  std::uint64_t seed = 1;  ///< seed of the noise
+  /// Start this far to the left of the path (negative: right), perpendicular to it [m].
+  double initial_lateral_offset_m = 0.0;
+  /// Other vehicles: the controller predicts them at constant velocity, or (true) is told their
+  /// scripted future (perfect V2V).
+  bool vehicles_prediction_scripted = false;
+  /// When the safe-distance rule holds us back and we fall more than retime_threshold_m behind
+  /// the time-indexed reference, the reference's clock is moved back to where we are (the
+  /// supervisory layer re-timing the plan, thesis section 6.3 / chapter 8). Off: the thesis'
+  /// fixed timing, whose growing position error fights the distance constraint.
+  bool retime_behind_vehicle = true;
+  double retime_threshold_m = 0.5;  ///< [m]
+  std::vector<ScriptedVehicle> vehicles;
+  mpc::MpcSettings controller;
+
+  /// Throws std::invalid_argument naming the field when a value is not allowed.
+  void validate() const;
+};
+
+/// One control instant of the trace.
+struct TraceRow {
+  double t_s = 0.0;
+  State z;          ///< true plant state
+  State z_ref;      ///< reference
+  Input u;          ///< command applied (held for T_s)
+  Input u_ref;
+  double lateral_error_m = 0.0;       ///< across the reference heading, left positive
+  double longitudinal_error_m = 0.0;  ///< along the reference heading, ahead positive
+  double lateral_accel_mps2 = 0.0;    ///< plant's true acceleration across its heading
+  double long_accel_mps2 = 0.0;       ///< plant's true acceleration along its heading
+  double gap_m = NAN;                 ///< longitudinal gap to the nearest constraining vehicle
+  double d_safe_m = NAN;              ///< the safe distance that applied to it
+  double solve_time_us = 0.0;         ///< controller step time
+  int qp_status = 0;                  ///< qp::QpStatus as int
+  int qp_iterations = 0;
+  bool fallback = false;
+  int gear = 0;                       ///< four-wheel plant's gear, 0 for the bicycle
+  bool in_manoeuvre = false;          ///< inside the manoeuvre window of the reference
+};
+
+/// Summary statistics of a set of numbers.
+struct Stats {
+  double mean = 0.0, median = 0.0, p99 = 0.0, max = 0.0;
+};
+Stats statsOf(std::vector<double> v);
+
+/// Error metrics over a window (thesis table 6.1: mean of absolute values and maximum).
+struct ErrorMetrics {
+  double lateral_mean_m = 0.0, lateral_max_m = 0.0;
+  double longitudinal_mean_m = 0.0, longitudinal_max_m = 0.0;
+  int samples = 0;
+};
+
+/// The metrics of one run (summary.json).
+struct RunMetrics {
+  ErrorMetrics all;
+  ErrorMetrics manoeuvre;                 ///< the lane change or turn only (samples 0 if none)
+  double speed_error_max_mps = 0.0;
+  double max_lateral_accel_mps2 = 0.0;    ///< plant truth, over every plant step
+  double max_abs_long_accel_mps2 = 0.0;   ///< plant truth, over every plant step
+  double max_jerk_mps3 = 0.0;             ///< of the plant's longitudinal acceleration at T_s
+  double min_gap_m = NAN;                 ///< while the safe-distance rule applies
+  double min_gap_margin_m = NAN;          ///< min(gap - d_safe) while it applies
+  int safe_distance_violations = 0;       ///< control instants with gap < d_safe
+  double time_to_trajectory_s = NAN;      ///< after which |lateral error| < 0.1 m for good
+  int qp_failures = 0;
+  int fallback_steps = 0;
+  Stats solve_time_us;
+  double sim_wall_time_s = 0.0;
+  double real_time_factor = 0.0;          ///< simulated time / wall time
+  int control_steps = 0;
+};
+
+/// Computes the metrics of a trace (one function for every run).
+RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s);
+
+/// The outcome of a run.
+struct RunResult {
+  RunSpec spec;
+  std::vector<TraceRow> trace;
+  RunMetrics metrics;
+};
+
+/// Called after every control step with the step index and its QP (for --dump-qp).
+using QpObserver = std::function<void(int step, const qp::QpProblem& problem)>;
+
+/// Runs one closed loop. Throws std::invalid_argument for a bad spec or a reference shorter
+/// than the run plus one horizon; the loop itself never throws.
+RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& trajectory,
+              const RunSpec& spec, const QpObserver& observer = {});
+
+}  // namespace truckmpc::sim

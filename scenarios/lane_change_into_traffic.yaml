@@ -1,0 +1,24 @@
+# truckmpc scenario (schema: docs/scenarios.md). Thesis reference: section 6.3, figure 6.11.
+name: lane_change_into_traffic
+description: >-
+  Change to the left lane while a vehicle in that lane, 25 m ahead at 10 m/s, slows to 9 m/s
+  during our lane change.
+plants: [four_wheel, bicycle]
+duration_s: 40
+road:
+  type: lane_change
+  side: left
+  lane_width_m: 3.5
+  lane_change_time_s: 6
+  lead_in_m: 50
+  lead_out_m: 400
+speed:
+  profile: constant
+  speed_mps: 10
+vehicles:
+  - name: target_lane
+    x_m: 25
+    y_m: 3.5
+    speed_mps: 10
+    speed_changes:
+      - {t_s: 6, speed_mps: 9, accel_mps2: 0.5}

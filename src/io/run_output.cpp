@@ -1,0 +1,186 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include "truckmpc/io/run_output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/detail/json_util.hpp"
+#include "truckmpc/common/data_path.hpp"
+
+namespace truckmpc::io {
+
+namespace detail {
+
+nlohmann::ordered_json number(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
+
+nlohmann::ordered_json errorsJson(const sim::ErrorMetrics& e) {
+  nlohmann::ordered_json j;
+  j["lateral_error_mean_m"] = number(e.lateral_mean_m);
+  j["lateral_error_max_m"] = number(e.lateral_max_m);
+  j["longitudinal_error_mean_m"] = number(e.longitudinal_mean_m);
+  j["longitudinal_error_max_m"] = number(e.longitudinal_max_m);
+  j["samples"] = e.samples;
+  return j;
+}
+
+template <int N>
+nlohmann::ordered_json vecJson(const Eigen::Matrix<double, N, 1>& v) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (int i = 0; i < N; ++i) j.push_back(v[i]);
+  return j;
+}
+
+nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResult& r) {
+  const auto& m = r.metrics;
+  const auto& s = r.spec;
+  const auto& c = s.controller;
+  nlohmann::ordered_json j;
+  j["scenario"] = run.scenario;
+  j["variant"] = run.variant;
+  j["run"] = s.name;
+  j["plant"] = sim::toString(s.plant);
+  j["seed"] = s.seed;
+  const nlohmann::ordered_json all = errorsJson(m.all);
+  for (auto it = all.begin(); it != all.end(); ++it) {
+    if (it.key() != "samples") j[it.key()] = it.value();
+  }
+  j["manoeuvre"] = errorsJson(m.manoeuvre);
+  j["speed_error_max_mps"] = number(m.speed_error_max_mps);
+  j["max_lateral_accel_mps2"] = number(m.max_lateral_accel_mps2);
+  j["max_abs_long_accel_mps2"] = number(m.max_abs_long_accel_mps2);
+  j["max_jerk_mps3"] = number(m.max_jerk_mps3);
+  j["min_gap_m"] = number(m.min_gap_m);
+  j["min_gap_margin_m"] = number(m.min_gap_margin_m);
+  j["safe_distance_violations"] = m.safe_distance_violations;
+  j["time_to_trajectory_s"] = number(m.time_to_trajectory_s);
+  j["qp_failures"] = m.qp_failures;
+  j["fallback_steps"] = m.fallback_steps;
+  j["control_steps"] = m.control_steps;
+  j["solve_time_us"] = {{"mean", m.solve_time_us.mean},
+                        {"median", m.solve_time_us.median},
+                        {"p99", m.solve_time_us.p99},
+                        {"max", m.solve_time_us.max}};
+  j["sim_wall_time_s"] = m.sim_wall_time_s;
+  j["real_time_factor"] = m.real_time_factor;
+  nlohmann::ordered_json p;
+  p["road"] = run.road_type;
+  p["duration_s"] = s.duration_s;
+  p["horizon"] = c.horizon;
+  p["dt_s"] = c.dt_s;
+  p["q_diag"] = vecJson<6>(c.q_diag);
+  p["qf_diag"] = vecJson<6>(c.qf_diag);
+  p["r_diag"] = vecJson<2>(c.r_diag);
+  p["lateral_accel_limit"] = c.lateral_accel_limit;
+  p["affine_residual"] = c.affine_residual;
+  p["prediction_heading"] = vehicle::toString(c.model.heading);
+  p["plant_heading"] = vehicle::toString(s.plant_heading);
+  p["longitudinal_interface"] = sim::toString(s.longitudinal);
+  p["prediction_tyres"] = sim::toString(s.prediction_tyres);
+  p["initial_lateral_offset_m"] = s.initial_lateral_offset_m;
+  p["position_noise_std_m"] = s.position_noise_std_m;
+  p["vehicles"] = static_cast<int>(s.vehicles.size());
+  p["vehicle"] = run.vehicle.name;
+  j["parameters"] = p;
+  return j;
+}
+
+}  // namespace detail
+
+std::string summaryJson(const ScenarioRun& run, const sim::RunResult& result, int indent) {
+  return detail::summaryObject(run, result).dump(indent) + "\n";
+}
+
+std::string traceCsv(const sim::RunResult& r) {
+  std::ostringstream out;
+  out.precision(9);
+  out << "t_s,X_m,Y_m,psi_rad,vx_mps,vy_mps,yaw_rate_rad_s,X_ref_m,Y_ref_m,psi_ref_rad,vx_ref_mps,"
+         "yaw_rate_ref_rad_s,a_cmd_mps2,delta_cmd_rad,a_ref_mps2,delta_ref_rad,lateral_error_m,"
+         "longitudinal_error_m,lateral_accel_mps2,long_accel_mps2,gap_m,d_safe_m,solve_time_us,qp_status,"
+         "qp_iterations,fallback,gear,in_manoeuvre\n";
+  auto num = [&](double v) {
+    if (std::isfinite(v)) {
+      out << v;
+    } else {
+      out << "nan";
+    }
+  };
+  for (const auto& row : r.trace) {
+    num(row.t_s);
+    for (int i = 0; i < kNumStates; ++i) out << ',', num(row.z[i]);
+    out << ',', num(row.z_ref[kX]);
+    out << ',', num(row.z_ref[kY]);
+    out << ',', num(row.z_ref[kPsi]);
+    out << ',', num(row.z_ref[kVx]);
+    out << ',', num(row.z_ref[kYawRate]);
+    out << ',', num(row.u[kAccel]);
+    out << ',', num(row.u[kSteer]);
+    out << ',', num(row.u_ref[kAccel]);
+    out << ',', num(row.u_ref[kSteer]);
+    out << ',', num(row.lateral_error_m);
+    out << ',', num(row.longitudinal_error_m);
+    out << ',', num(row.lateral_accel_mps2);
+    out << ',', num(row.long_accel_mps2);
+    out << ',', num(row.gap_m);
+    out << ',', num(row.d_safe_m);
+    out << ',', num(row.solve_time_us);
+    out << ',' << row.qp_status << ',' << row.qp_iterations << ',' << (row.fallback ? 1 : 0) << ',' << row.gear
+        << ',' << (row.in_manoeuvre ? 1 : 0) << '\n';
+  }
+  return out.str();
+}
+
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write '" + tmp + "'");
+    f << text;
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  }
+}
+
+void writeRunOutputs(const std::string& dir, const ScenarioRun& run, const sim::RunResult& result) {
+  std::filesystem::create_directories(dir);
+  writeFileAtomic(dir + "/trace.csv", traceCsv(result));
+  writeFileAtomic(dir + "/summary.json", summaryJson(run, result));
+}
+
+bool plotRun(const std::string& dir, std::string& why) {
+  const std::string python = "/usr/bin/python3";
+  const std::string script = dataPath("tools/plot_run.py");
+  if (!std::filesystem::exists(python)) {
+    why = python + " not found (install python3-matplotlib)";
+    return false;
+  }
+  if (!std::filesystem::exists(script)) {
+    why = "tools/plot_run.py not found";
+    return false;
+  }
+  const std::string cmd = python + " '" + script + "' '" + dir + "' > /dev/null";
+  if (std::system(cmd.c_str()) != 0) {
+    why = "plot script failed: " + cmd;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace truckmpc::io

@@ -1,0 +1,348 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include "truckmpc/io/scenario_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include "common/detail/yaml_reader.hpp"
+#include "truckmpc/common/data_path.hpp"
+#include "truckmpc/reference/road.hpp"
+#include "truckmpc/reference/scenarios.hpp"
+#include "truckmpc/reference/speed_profile.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
+
+namespace truckmpc::io {
+
+namespace {
+
+using truckmpc::detail::YamlMap;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDeg = kPi / 180.0;
+
+// A variant's keys replace the base's; nested mappings merge key by key.
+YAML::Node merge(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    out[key] = out[key] ? merge(out[key], it->second) : YAML::Clone(it->second);
+  }
+  return out;
+}
+
+// Resolves a file named in a scenario: relative to the scenario file, then to the shipped data.
+std::string resolveFile(const std::string& name, const std::string& scenario_path) {
+  namespace fs = std::filesystem;
+  const fs::path p(name);
+  if (p.is_absolute()) return name;
+  const fs::path near = fs::path(scenario_path).parent_path() / p;
+  if (fs::exists(near)) return near.string();
+  return dataPath(name);
+}
+
+reference::Side side(YamlMap& m) {
+  return m.choice("side", {"left", "right"}, "left") == "left" ? reference::Side::kLeft : reference::Side::kRight;
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> vec(YamlMap& m, const std::string& key, const Eigen::Matrix<double, N, 1>& fallback,
+                                double lo, double hi) {
+  auto v = m.optionalNumbers(key, lo, hi, N);
+  if (!v) return fallback;
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N; ++i) out[i] = (*v)[i];
+  return out;
+}
+
+vehicle::HeadingMode headingMode(YamlMap& m, const std::string& key, vehicle::HeadingMode fallback) {
+  const std::string def = fallback == vehicle::HeadingMode::kKinematic ? "kinematic" : "yaw_rate_state";
+  return m.choice(key, {"yaw_rate_state", "kinematic"}, def) == "kinematic" ? vehicle::HeadingMode::kKinematic
+                                                                             : vehicle::HeadingMode::kYawRateState;
+}
+
+vehicle::Integrator integrator(YamlMap& m, const std::string& key, vehicle::Integrator fallback) {
+  const std::string def = fallback == vehicle::Integrator::kRk4 ? "rk4" : "euler";
+  return m.choice(key, {"euler", "rk4"}, def) == "rk4" ? vehicle::Integrator::kRk4 : vehicle::Integrator::kEuler;
+}
+
+void readController(YamlMap& c, mpc::MpcSettings& s) {
+  s.horizon = static_cast<int>(c.integer("horizon", 1, 200, s.horizon));
+  s.dt_s = c.number("dt_s", 1e-3, 1.0, s.dt_s);
+  s.q_diag = vec<6>(c, "q_diag", s.q_diag, 0.0, 1e9);
+  s.qf_diag = vec<6>(c, "qf_diag", s.qf_diag, 0.0, 1e9);
+  s.r_diag = vec<2>(c, "r_diag", s.r_diag, 1e-9, 1e9);
+  s.accel_min_mps2 = c.number("accel_min_mps2", -20.0, 0.0, s.accel_min_mps2);
+  s.accel_max_mps2 = c.number("accel_max_mps2", 0.0, 20.0, s.accel_max_mps2);
+  s.steer_max_rad = c.number("steer_max_rad", 0.01, 1.2, s.steer_max_rad);
+  s.jerk_max_mps3 = c.number("jerk_max_mps3", 0.01, 1e3, s.jerk_max_mps3);
+  s.steer_rate_max_rad_s = c.number("steer_rate_max_rad_s", 0.01, 100.0, s.steer_rate_max_rad_s);
+  s.state_error_max = vec<6>(c, "state_error_max", s.state_error_max, 1e-6, 1e6);
+  s.soft_state_bounds = c.boolean("soft_state_bounds", s.soft_state_bounds);
+  s.slack_weight_linear = c.number("slack_weight_linear", 0.0, 1e9, s.slack_weight_linear);
+  s.slack_weight_quadratic = c.number("slack_weight_quadratic", 1e-9, 1e9, s.slack_weight_quadratic);
+  s.lateral_accel_limit = c.boolean("lateral_accel_limit", s.lateral_accel_limit);
+  s.lateral_accel_max_mps2 = c.number("lateral_accel_max_mps2", 0.1, 20.0, s.lateral_accel_max_mps2);
+  s.min_distance_m = c.number("min_distance_m", 0.0, 500.0, s.min_distance_m);
+  s.headway_s = c.number("headway_s", 0.0, 10.0, s.headway_s);
+  s.standstill_distance_m = c.number("standstill_distance_m", 0.0, 100.0, s.standstill_distance_m);
+  s.lateral_clearance_m = c.number("lateral_clearance_m", 0.0, 10.0, s.lateral_clearance_m);
+  s.distance_margin_m = c.number("distance_margin_m", 0.0, 10.0, s.distance_margin_m);
+  s.terminal_closing_time_s = c.number("terminal_closing_time_s", 0.0, 20.0, s.terminal_closing_time_s);
+  s.emergency_decel_mps2 = c.number("emergency_decel_mps2", 0.1, 10.0, s.emergency_decel_mps2);
+  s.affine_residual = c.boolean("affine_residual", s.affine_residual);
+  s.warm_start = c.boolean("warm_start", s.warm_start);
+  s.model.heading = headingMode(c, "heading", s.model.heading);
+  s.model.integrator = integrator(c, "integrator", s.model.integrator);
+  c.finish();
+}
+
+sim::ScriptedVehicle readVehicle(YamlMap& v, int index) {
+  sim::ScriptedVehicle out;
+  out.name = v.string("name", "vehicle" + std::to_string(index));
+  out.x_m = v.number("x_m", -1e6, 1e6);
+  out.y_m = v.number("y_m", -1e6, 1e6);
+  out.heading_rad = v.number("heading_deg", -360.0, 360.0, 0.0) * kDeg;
+  out.speed_mps = v.number("speed_mps", 0.0, 60.0);
+  out.width_m = v.number("width_m", 0.5, 4.0, out.width_m);
+  for (auto& c : v.maps("speed_changes")) {
+    sim::SpeedChange sc;
+    sc.t_s = c.number("t_s", 0.0, 3600.0);
+    sc.speed_mps = c.number("speed_mps", 0.0, 60.0);
+    sc.accel_mps2 = c.number("accel_mps2", 0.01, 10.0, sc.accel_mps2);
+    c.finish();
+    out.speed_changes.push_back(sc);
+  }
+  for (auto& c : v.maps("lane_changes")) {
+    sim::LaneShift ls;
+    ls.t_s = c.number("t_s", 0.0, 3600.0);
+    ls.offset_m = c.number("offset_m", -20.0, 20.0);
+    ls.duration_s = c.number("duration_s", 0.1, 60.0, ls.duration_s);
+    c.finish();
+    out.lane_shifts.push_back(ls);
+  }
+  v.finish();
+  return out;
+}
+
+// Time to drive the whole path with the profile [s].
+double traverseTime(const reference::Path& path, const reference::SpeedProfile& profile) {
+  const double ds = 0.5;
+  double t = 0.0;
+  for (double s = 0.0; s < path.length(); s += ds) {
+    t += std::min(ds, path.length() - s) / std::max(0.1, profile.speed(s + 0.5 * ds));
+  }
+  return t;
+}
+
+std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file, const std::string& scenario,
+                                 const std::string& variant, const ScenarioOverrides& ov) {
+  YamlMap root(node, "", file);
+  root.string("name");
+  root.string("description", "");
+  root.maps("variants");  // handled by the caller
+  std::vector<sim::PlantKind> plants;
+  if (root.has("plants")) {
+    YAML::Node p = node["plants"];
+    if (!p.IsSequence() || p.size() == 0) root.fail("plants", "must be a non-empty list of bicycle / four_wheel");
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::string v = p[i].IsScalar() ? p[i].Scalar() : "";
+      if (v == "bicycle") {
+        plants.push_back(sim::PlantKind::kBicycle);
+      } else if (v == "four_wheel") {
+        plants.push_back(sim::PlantKind::kFourWheel);
+      } else {
+        root.fail("plants[" + std::to_string(i) + "]", "= '" + v + "' is not allowed; allowed: bicycle, four_wheel");
+      }
+    }
+  }
+  root.touch("plants");
+  if (plants.empty()) plants.push_back(sim::PlantKind::kFourWheel);
+  if (!ov.plants.empty()) plants = ov.plants;
+
+  ScenarioRun base;
+  base.scenario = scenario;
+  base.variant = variant;
+  base.vehicle = vehicle::loadVehicleFile(resolveFile(root.string("vehicle", "vehicles/truck.yaml"), file));
+  sim::RunSpec& spec = base.spec;
+  spec.seed = static_cast<std::uint64_t>(root.integer("seed", 0, std::numeric_limits<long>::max(), 1));
+  if (ov.seed >= 0) spec.seed = static_cast<std::uint64_t>(ov.seed);
+
+  if (auto c = root.optionalMap("controller")) readController(*c, spec.controller);
+  if (ov.horizon > 0) spec.controller.horizon = ov.horizon;
+  if (auto p = root.optionalMap("plant")) {
+    spec.bicycle_dt_s = p->number("bicycle_dt_s", 1e-4, 1.0, spec.bicycle_dt_s);
+    spec.bicycle_integrator = integrator(*p, "bicycle_integrator", spec.bicycle_integrator);
+    spec.plant_heading = headingMode(*p, "heading", spec.plant_heading);
+    spec.cruise_lookahead_s = p->number("cruise_lookahead_s", 0.01, 5.0, spec.cruise_lookahead_s);
+    spec.steering_actuator_rate_rad_s = p->number("steering_actuator_rate_rad_s", 0.0, 100.0, 0.0);
+    spec.longitudinal = p->choice("longitudinal", {"acceleration_feedforward", "cruise_lookahead"},
+                                  "acceleration_feedforward") == "cruise_lookahead"
+                            ? sim::LongitudinalInterface::kCruiseLookahead
+                            : sim::LongitudinalInterface::kAccelerationFeedforward;
+    spec.prediction_tyres = p->choice("prediction_tyres", {"matched", "table_5_1"}, "matched") == "table_5_1"
+                                ? sim::PredictionTyres::kTable51
+                                : sim::PredictionTyres::kMatched;
+    p->finish();
+  }
+  if (auto i = root.optionalMap("initial")) {
+    spec.initial_lateral_offset_m = i->number("lateral_offset_m", -20.0, 20.0, 0.0);
+    i->finish();
+  }
+  if (auto n = root.optionalMap("noise")) {
+    spec.position_noise_std_m = n->number("position_std_m", 0.0, 10.0, 0.0);
+    n->finish();
+  }
+  spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);
+  spec.vehicles_prediction_scripted =
+      root.choice("vehicle_prediction", {"constant_velocity", "scripted"}, "constant_velocity") == "scripted";
+  {
+    int k = 0;
+    for (auto& v : root.maps("vehicles")) spec.vehicles.push_back(readVehicle(v, k++));
+  }
+
+  // Speed first: a lane change's geometry depends on it.
+  YamlMap speed = root.map("speed");
+  const std::string profile_kind = speed.choice("profile", {"constant", "curve", "road"}, "constant");
+  const double v_cruise = speed.number("speed_mps", 0.1, 60.0, 10.0);
+
+  YamlMap road = root.map("road");
+  const std::string type = road.choice("type", {"straight", "lane_change", "turn", "csv"}, "straight");
+  base.road_type = type;
+  reference::Path path;
+  std::vector<double> limit_s, limit_v;
+  if (type == "straight") {
+    path = reference::makeStraight(0.0, 0.0, 0.0, road.number("length_m", 1.0, 1e5));
+  } else if (type == "lane_change") {
+    reference::LaneChangeSpec lc;
+    lc.lane_width_m = road.number("lane_width_m", 0.5, 10.0, lc.lane_width_m);
+    lc.lane_change_time_s = road.number("lane_change_time_s", 0.5, 60.0, lc.lane_change_time_s);
+    lc.c = road.number("c", 0.01, 0.99, lc.c);
+    lc.side = side(road);
+    lc.lead_in_m = road.number("lead_in_m", 0.0, 1e4, lc.lead_in_m);
+    lc.lead_out_m = road.number("lead_out_m", 0.0, 1e4, lc.lead_out_m);
+    lc.speed_mps = v_cruise;
+    path = reference::makeLaneChange(lc);
+  } else if (type == "turn") {
+    reference::TurnSpec t;
+    t.side = side(road);
+    t.turn_angle_rad = road.number("turn_angle_deg", 1.0, 179.0, 90.0) * kDeg;
+    t.approach_length_m = road.number("approach_length_m", 0.0, 1e4, t.approach_length_m);
+    t.entry_leg_m = road.number("entry_leg_m", 0.5, 1e3, t.entry_leg_m);
+    t.exit_leg_m = road.number("exit_leg_m", 0.5, 1e3, t.exit_leg_m);
+    t.exit_length_m = road.number("exit_length_m", 0.0, 1e4, t.exit_length_m);
+    path = reference::makeTurn(t);
+  } else {
+    reference::CsvRoadOptions o;
+    o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, o.noise_std_m);
+    const reference::Road r = reference::loadRoad(resolveFile(road.string("file"), file), o);
+    path = r.path;
+    limit_s = r.point_s_m;
+    limit_v = r.v_mps;
+  }
+  road.finish();
+
+  reference::SpeedProfile profile = reference::SpeedProfile::constant(v_cruise);
+  if (profile_kind == "curve") {
+    reference::CurveSpeedSpec cs;
+    cs.v_cruise_mps = v_cruise;
+    cs.v_curve_mps = speed.number("curve_speed_mps", 0.1, 60.0, cs.v_curve_mps);
+    cs.a_max_mps2 = speed.number("max_accel_mps2", 0.01, 10.0, cs.a_max_mps2);
+    cs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, cs.jerk_max_mps3);
+    if (path.manoeuvreBegin() < 0.0) speed.fail("profile", "= 'curve' needs a road with a curve (type: turn)");
+    profile = reference::curveSpeedProfile(path, cs);
+  } else if (profile_kind == "road") {
+    reference::RoadSpeedSpec rs;
+    rs.speed_limit_mps = speed.number("speed_limit_mps", 0.1, 60.0, v_cruise);
+    rs.lateral_accel_max_mps2 = speed.number("max_lateral_accel_mps2", 0.1, 10.0, rs.lateral_accel_max_mps2);
+    rs.accel_max_mps2 = speed.number("max_accel_mps2", 0.01, 10.0, rs.accel_max_mps2);
+    rs.decel_max_mps2 = speed.number("max_decel_mps2", 0.01, 10.0, rs.decel_max_mps2);
+    rs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, rs.jerk_max_mps3);
+    rs.min_speed_mps = speed.number("min_speed_mps", 0.1, 60.0, rs.min_speed_mps);
+    rs.start_speed_mps = speed.number("start_speed_mps", -1.0, 60.0, rs.start_speed_mps);
+    rs.limit_s_m = limit_s;
+    rs.limit_mps = limit_v;
+    profile = reference::roadSpeedProfile(path, rs);
+  }
+  speed.finish();
+
+  reference::ReferenceOptions ro;
+  ro.dt_s = spec.controller.dt_s;
+  if (auto r = root.optionalMap("reference")) {
+    ro.steering = r->choice("steering", {"kinematic", "dynamic_steady_state"}, "kinematic") == "kinematic"
+                      ? reference::SteeringReference::kKinematic
+                      : reference::SteeringReference::kDynamicSteadyState;
+    ro.heading = r->choice("heading", {"waypoint_chord", "path_tangent"}, "waypoint_chord") == "waypoint_chord"
+                     ? reference::HeadingReference::kWaypointChord
+                     : reference::HeadingReference::kPathTangent;
+    r->finish();
+  }
+  // duration_s: a number, or `auto` = the time to drive the whole road.
+  if (node["duration_s"] && node["duration_s"].IsScalar() && node["duration_s"].Scalar() == "auto") {
+    root.string("duration_s");
+    spec.duration_s = std::floor(traverseTime(path, profile) / ro.dt_s) * ro.dt_s;
+  } else {
+    spec.duration_s = root.number("duration_s", 0.05, 3600.0);
+  }
+  root.finish();
+  base.trajectory = reference::makeTrajectory(path, profile, base.vehicle, ro, spec.duration_s, spec.controller.horizon);
+  spec.validate();
+
+  std::vector<ScenarioRun> runs;
+  for (auto p : plants) {
+    ScenarioRun r = base;
+    r.spec.plant = p;
+    r.spec.name = scenario + (variant.empty() ? "" : "/" + variant) + "/" + sim::toString(p);
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+}  // namespace
+
+ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& ov) {
+  const YAML::Node node = truckmpc::detail::loadYamlFile(path);
+  ScenarioFile out;
+  out.path = path;
+  {
+    YamlMap root(node, "", path);
+    out.name = root.string("name");
+    out.description = root.string("description", "");
+  }
+  const YAML::Node variants = node["variants"];
+  if (!variants) {
+    if (!ov.variant.empty()) {
+      throw std::invalid_argument(path + ": --variant '" + ov.variant + "' given, but the file has no variants");
+    }
+    out.runs = resolve(node, path, out.name, "", ov);
+    return out;
+  }
+  if (!variants.IsSequence() || variants.size() == 0) {
+    throw std::invalid_argument(path + ": field 'variants' must be a non-empty list of mappings");
+  }
+  bool found = false;
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const std::string where = "variants[" + std::to_string(i) + "]";
+    if (!variants[i].IsMap() || !variants[i]["name"] || !variants[i]["name"].IsScalar()) {
+      throw std::invalid_argument(path + ": field '" + where + ".name' is missing (every variant needs a name)");
+    }
+    const std::string vname = variants[i]["name"].Scalar();
+    if (!ov.variant.empty() && vname != ov.variant) continue;
+    found = true;
+    YAML::Node v = YAML::Clone(variants[i]);
+    v.remove("name");
+    YAML::Node merged = merge(node, v);
+    merged.remove("variants");
+    try {
+      auto runs = resolve(merged, path, out.name, vname, ov);
+      for (auto& r : runs) out.runs.push_back(std::move(r));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(e.what()) + " (in variant '" + vname + "')");
+    }
+  }
+  if (!found) throw std::invalid_argument(path + ": no variant named '" + ov.variant + "'");
+  return out;
+}
+
+}  // namespace truckmpc::io

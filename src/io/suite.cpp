@@ -1,0 +1,357 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include "truckmpc/io/suite.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "io/detail/json_util.hpp"
+#include "truckmpc/io/run_output.hpp"
+#include "truckmpc/io/scenario_file.hpp"
+
+namespace truckmpc::io {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+// The shipped experiments, in report order.
+const char* const kScenarios[] = {"straight", "lane_change", "turn", "follow_slower", "lane_change_into_traffic",
+                                  "offset_start", "noise", "real_road"};
+
+struct Done {
+  std::string scenario, variant;
+  sim::PlantKind plant;
+  sim::RunSpec spec;
+  sim::RunMetrics m;
+};
+
+std::string fmt(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "—";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+// Lower is better; "same" within half a unit of the thesis' last printed digit.
+std::string verdict(double thesis, double ours, double half_unit) {
+  if (!std::isfinite(ours)) return "worse";
+  if (std::abs(ours - thesis) <= half_unit) return "same";
+  return ours < thesis ? "better" : "worse";
+}
+
+const Done* find(const std::vector<Done>& done, const std::string& scenario, const std::string& variant,
+                 sim::PlantKind plant) {
+  for (const auto& d : done) {
+    if (d.scenario == scenario && d.variant == variant && d.plant == plant) return &d;
+  }
+  return nullptr;
+}
+
+struct Target {
+  std::string what;
+  std::string measured;
+  bool holds;
+};
+
+}  // namespace
+
+void runSuite(const SuiteOptions& opt) {
+  namespace fs = std::filesystem;
+  const auto t_start = Clock::now();
+  fs::create_directories(opt.out_dir);
+  std::vector<Done> done;
+  Json experiments = Json::array();
+  auto say = [&](const std::string& s) {
+    if (opt.progress) opt.progress(s);
+  };
+
+  // 1. Every shipped scenario, every variant, every plant.
+  std::vector<ScenarioFile> files;
+  int total = 0;
+  for (const char* name : kScenarios) {
+    files.push_back(loadScenarioFile(opt.scenarios_dir + "/" + name + ".yaml"));
+    total += static_cast<int>(files.back().runs.size());
+  }
+  int count = 0;
+  for (const auto& file : files) {
+    for (const auto& run : file.runs) {
+      const auto t0 = Clock::now();
+      const sim::RunResult r = sim::run(run.vehicle, run.trajectory, run.spec);
+      if (opt.write_runs) {
+        const std::string dir = opt.out_dir + "/runs/" + run.spec.name;
+        writeRunOutputs(dir, run, r);
+        std::string why;
+        if (opt.plots && !plotRun(dir, why)) say("plots skipped: " + why);
+      }
+      experiments.push_back(detail::summaryObject(run, r));
+      done.push_back({run.scenario, run.variant, run.spec.plant, run.spec, r.metrics});
+      char line[256];
+      std::snprintf(line, sizeof line, "[%d/%d] %-44s lat max %.3f m, %.2f s", ++count, total, run.spec.name.c_str(),
+                    r.metrics.all.lateral_max_m, std::chrono::duration<double>(Clock::now() - t0).count());
+      say(line);
+    }
+  }
+
+  // 2. The largest start offset it recovers from (weights of table 5.4), a_y limit off and on.
+  Json offsets = Json::array();
+  std::map<std::string, std::pair<double, double>> largest;  // label -> (recovered, recovered with |a_y|<=2)
+  for (const char* label : {"ay_off", "ay_on"}) {
+    ScenarioOverrides ov;
+    ov.variant = std::string("w5_1.0m_") + label;
+    ScenarioFile f = loadScenarioFile(opt.scenarios_dir + "/offset_start.yaml", ov);
+    ScenarioRun base = f.runs.front();
+    double best = NAN, best_ay = NAN;
+    bool ay_ok_so_far = true;
+    for (double off = 1.0; off <= 8.0 + 1e-9; off += 0.25) {
+      base.spec.initial_lateral_offset_m = off;
+      const sim::RunResult r = sim::run(base.vehicle, base.trajectory, base.spec);
+      const bool recovered = std::isfinite(r.metrics.time_to_trajectory_s) && r.metrics.qp_failures == 0;
+      Json o;
+      o["lateral_accel_limit"] = std::string(label) == "ay_on";
+      o["offset_m"] = off;
+      o["recovered"] = recovered;
+      o["time_to_trajectory_s"] = detail::number(r.metrics.time_to_trajectory_s);
+      o["max_lateral_accel_mps2"] = r.metrics.max_lateral_accel_mps2;
+      offsets.push_back(o);
+      if (!recovered) break;
+      best = off;
+      ay_ok_so_far = ay_ok_so_far && r.metrics.max_lateral_accel_mps2 <= 2.0;
+      if (ay_ok_so_far) best_ay = off;
+    }
+    largest[label] = {best, best_ay};
+    say(std::string("largest recoverable offset (") + label + "): " + fmt(best, 2) + " m");
+  }
+
+  // 3. Control-step time against the horizon (figure 5.2), on the turn with the bicycle plant.
+  Json timing = Json::array();
+  std::vector<std::pair<int, sim::Stats>> timing_rows;
+  for (int H : {5, 10, 15, 18, 20, 25, 30, 40}) {
+    ScenarioOverrides ov;
+    ov.horizon = H;
+    ov.plants = {sim::PlantKind::kBicycle};
+    ScenarioFile f = loadScenarioFile(opt.scenarios_dir + "/turn.yaml", ov);
+    const sim::RunResult r = sim::run(f.runs.front().vehicle, f.runs.front().trajectory, f.runs.front().spec);
+    const auto& s = r.metrics.solve_time_us;
+    timing.push_back({{"horizon", H}, {"median_us", s.median}, {"p99_us", s.p99}, {"max_us", s.max}});
+    timing_rows.emplace_back(H, s);
+    say("timing H = " + std::to_string(H) + ": median " + fmt(s.median, 1) + " us");
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  // results.json
+  Json results;
+  results["experiments"] = experiments;
+  results["timing_vs_horizon"] = timing;
+  results["offset_search"] = offsets;
+  results["largest_recoverable_offset_m"] = {
+      {"lateral_accel_limit_off", detail::number(largest["ay_off"].first)},
+      {"lateral_accel_limit_on", detail::number(largest["ay_on"].first)},
+      {"lateral_accel_limit_on_and_ay_within_2", detail::number(largest["ay_on"].second)}};
+  results["suite_wall_time_s"] = wall;
+
+  // report.md
+  using sim::PlantKind;
+  std::ostringstream md;
+  std::vector<Target> targets;
+  md << "# truckmpc experiment report\n\n"
+     << "Every row: the thesis' value | ours | better or worse (lower is better; \"same\" within half a unit "
+        "of the thesis' last printed digit). Four-wheel plant unless stated. Generated by `truckmpc suite`.\n\n";
+
+  md << "## Table 6.1 — following the generated trajectories\n\n"
+     << "Mean over the manoeuvre only for the lane change and the turn (as the thesis), maximum over the whole "
+        "run.\n\n"
+     << "| scenario | plant | metric | thesis | ours | |\n|---|---|---|---|---|---|\n";
+  struct T61 {
+    const char* scenario;
+    const char* label;
+    double dx, dy, dxmax, dymax;
+  };
+  const T61 t61[] = {{"straight", "Straight", 0.032, 0.000, 0.035, 0.000},
+                     {"lane_change", "Lane change", 0.033, 0.002, 0.035, 0.030},
+                     {"turn", "Turn", 0.058, 0.005, 0.181, 0.096}};
+  for (const auto& row : t61) {
+    for (PlantKind p : {PlantKind::kFourWheel, PlantKind::kBicycle}) {
+      const Done* d = find(done, row.scenario, "", p);
+      if (!d) continue;
+      const bool win = d->m.manoeuvre.samples > 0;
+      const auto& mean = win ? d->m.manoeuvre : d->m.all;
+      const double vals[4] = {mean.longitudinal_mean_m, mean.lateral_mean_m, d->m.all.longitudinal_max_m,
+                              d->m.all.lateral_max_m};
+      const double th[4] = {row.dx, row.dy, row.dxmax, row.dymax};
+      const char* names[4] = {"Δx mean", "Δy mean", "Δx max", "Δy max"};
+      for (int i = 0; i < 4; ++i) {
+        md << "| " << row.label << " | " << sim::toString(p) << " | " << names[i] << " | " << fmt(th[i]) << " m | "
+           << fmt(vals[i]) << " m | " << verdict(th[i], vals[i], 5e-4) << " |\n";
+      }
+    }
+  }
+  if (const Done* d = find(done, "straight", "", PlantKind::kFourWheel)) {
+    targets.push_back({"straight: lateral max <= 0.001 m", fmt(d->m.all.lateral_max_m, 4) + " m",
+                       d->m.all.lateral_max_m <= 0.001});
+    targets.push_back({"straight: longitudinal mean <= 0.010 m", fmt(d->m.all.longitudinal_mean_m, 4) + " m",
+                       d->m.all.longitudinal_mean_m <= 0.010});
+  }
+  if (const Done* d = find(done, "lane_change", "", PlantKind::kFourWheel)) {
+    targets.push_back({"lane change: lateral max <= 0.030 m", fmt(d->m.all.lateral_max_m, 4) + " m",
+                       d->m.all.lateral_max_m <= 0.030});
+  }
+  if (const Done* d = find(done, "turn", "", PlantKind::kFourWheel)) {
+    targets.push_back({"turn: lateral max <= 0.096 m", fmt(d->m.all.lateral_max_m, 4) + " m",
+                       d->m.all.lateral_max_m <= 0.096});
+    targets.push_back({"turn: longitudinal max <= 0.181 m", fmt(d->m.all.longitudinal_max_m, 4) + " m",
+                       d->m.all.longitudinal_max_m <= 0.181});
+  }
+
+  md << "\n## Table 6.2 — start off the path (time to trajectory)\n\n"
+     << "Time after which |lateral error| stays below 0.1 m. `a_y off` reproduces the thesis (no "
+        "lateral-acceleration limit); `a_y on` adds the soft |a_y| <= 2 m/s² limit.\n\n"
+     << "| Q_ψ = Q_ψ̇ | offset | thesis | ours, a_y off | max a_y | | ours, a_y on | max a_y | |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  const double t62[3][3] = {{4.15, 4.10, 3.80}, {4.20, 4.35, 4.20}, {4.40, 4.45, 4.50}};
+  const char* wnames[3] = {"w1", "w5", "w20"};
+  const char* wlabel[3] = {"1", "5", "20"};
+  const char* offs[3] = {"1.0", "1.2", "1.3"};
+  bool offset_ok = true;
+  std::string offset_measured;
+  for (int w = 0; w < 3; ++w) {
+    for (int o = 0; o < 3; ++o) {
+      const std::string base = std::string(wnames[w]) + "_" + offs[o] + "m_";
+      const Done* off = find(done, "offset_start", base + "ay_off", PlantKind::kFourWheel);
+      const Done* on = find(done, "offset_start", base + "ay_on", PlantKind::kFourWheel);
+      if (!off || !on) continue;
+      md << "| " << wlabel[w] << " | " << offs[o] << " m | " << fmt(t62[w][o], 2) << " s | "
+         << fmt(off->m.time_to_trajectory_s, 2) << " s | " << fmt(off->m.max_lateral_accel_mps2, 1) << " | "
+         << verdict(t62[w][o], off->m.time_to_trajectory_s, 0.005) << " | " << fmt(on->m.time_to_trajectory_s, 2)
+         << " s | " << fmt(on->m.max_lateral_accel_mps2, 1) << " | "
+         << verdict(t62[w][o], on->m.time_to_trajectory_s, 0.005) << " |\n";
+      if (std::string(offs[o]) == "1.3") {
+        for (const Done* d : {off, on}) {
+          const bool ok = std::isfinite(d->m.time_to_trajectory_s) && d->m.time_to_trajectory_s <= 4.5;
+          offset_ok = offset_ok && ok;
+          offset_measured += (offset_measured.empty() ? "" : ", ") + fmt(d->m.time_to_trajectory_s, 2);
+        }
+      }
+    }
+  }
+  targets.push_back({"1.3 m start offset recovered within 4.5 s (all weight sets, a_y off and on)",
+                     offset_measured + " s", offset_ok});
+  md << "\nLargest start offset recovered from (table 5.4 weights, 0.25 m steps, up to 8 m): thesis 1.3 m; ours "
+     << fmt(largest["ay_off"].first, 2) << " m with the a_y limit off, " << fmt(largest["ay_on"].first, 2)
+     << " m with it on (" << fmt(largest["ay_on"].second, 2) << " m with |a_y| <= 2 m/s² throughout).\n";
+
+  md << "\n## Table 6.3 — position noise (mean of five seeds)\n\n"
+     << "| σ | metric | thesis | ours | | ours, worst seed |\n|---|---|---|---|---|---|\n";
+  const double t63[4][2] = {{0.093, 0.024}, {0.188, 0.047}, {0.277, 0.065}, {11.012, 2.81}};
+  const char* sig[4] = {"0.1", "0.2", "0.3", "0.4"};
+  for (int i = 0; i < 4; ++i) {
+    double dx = 0, dy = 0, dxw = 0, dyw = 0;
+    int n = 0;
+    for (int seed = 1; seed <= 5; ++seed) {
+      const Done* d = find(done, "noise", std::string("sigma_") + sig[i] + "_seed_" + std::to_string(seed),
+                           PlantKind::kFourWheel);
+      if (!d) continue;
+      dx += d->m.all.longitudinal_mean_m;
+      dy += d->m.all.lateral_mean_m;
+      dxw = std::max(dxw, d->m.all.longitudinal_mean_m);
+      dyw = std::max(dyw, d->m.all.lateral_mean_m);
+      ++n;
+    }
+    if (n == 0) continue;
+    dx /= n;
+    dy /= n;
+    md << "| " << sig[i] << " m | Δx mean | " << fmt(t63[i][0]) << " m | " << fmt(dx) << " m | "
+       << verdict(t63[i][0], dx, 5e-4) << " | " << fmt(dxw) << " m |\n";
+    md << "| " << sig[i] << " m | Δy mean | " << fmt(t63[i][1], i == 3 ? 2 : 3) << " m | " << fmt(dy) << " m | "
+       << verdict(t63[i][1], dy, i == 3 ? 5e-3 : 5e-4) << " | " << fmt(dyw) << " m |\n";
+    if (i == 2) targets.push_back({"noise σ = 0.3 m: lateral mean <= 0.065 m", fmt(dy, 4) + " m", dy <= 0.065});
+  }
+
+  md << "\n## Section 6.3 — other vehicles\n\n"
+     << "The thesis shows the distance kept (figures 6.10, 6.11) without numbers; d_safe = max(20 m, h v + r).\n\n"
+     << "| scenario | plant | min gap | min gap − d_safe | violations | min speed | speed error max | QP failures |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const char* sc : {"follow_slower", "lane_change_into_traffic"}) {
+    for (PlantKind p : {PlantKind::kFourWheel, PlantKind::kBicycle}) {
+      const Done* d = find(done, sc, "", p);
+      if (!d) continue;
+      md << "| " << sc << " | " << sim::toString(p) << " | " << fmt(d->m.min_gap_m, 2) << " m | "
+         << fmt(d->m.min_gap_margin_m, 3) << " m | " << d->m.safe_distance_violations << " | — | "
+         << fmt(d->m.speed_error_max_mps, 2) << " m/s | " << d->m.qp_failures << " |\n";
+    }
+  }
+
+  md << "\n## Section 6.4 — real roads (table 6.4 weights)\n\n"
+     << "The thesis' road is not published; its figures (Δy mean 0.047 m, Δy max 1.1 m, Δx mean 2.7 m, Δx max "
+        "3.7 m) are compared with each of ours.\n\n"
+     << "| road | plant | Δy mean | Δy max | Δx mean | Δx max | max a_y | |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& d : done) {
+    if (d.scenario != "real_road") continue;
+    md << "| " << d.variant << " | " << sim::toString(d.plant) << " | " << fmt(d.m.all.lateral_mean_m) << " m | "
+       << fmt(d.m.all.lateral_max_m) << " m | " << fmt(d.m.all.longitudinal_mean_m) << " m | "
+       << fmt(d.m.all.longitudinal_max_m) << " m | " << fmt(d.m.max_lateral_accel_mps2, 2) << " | "
+       << verdict(1.1, d.m.all.lateral_max_m, 0.05) << " (Δy max) |\n";
+    if (d.plant == PlantKind::kFourWheel) {
+      targets.push_back({"real road " + d.variant + ": lateral max <= 0.2 m", fmt(d.m.all.lateral_max_m, 3) + " m",
+                         d.m.all.lateral_max_m <= 0.2});
+    }
+  }
+
+  md << "\n## Figure 5.2 — time of one control step against the horizon\n\n"
+     << "Whole controller step (linearise, condense, constraints, solve) in the closed loop of the turn, bicycle "
+        "plant. The thesis gives 20,000 µs at H = 18 (MATLAB, quadprog).\n\n"
+     << "| H | thesis | median | p99 | max | |\n|---|---|---|---|---|---|\n";
+  for (const auto& [H, s] : timing_rows) {
+    md << "| " << H << " | " << (H == 18 ? "20000 µs" : "—") << " | " << fmt(s.median, 1) << " µs | "
+       << fmt(s.p99, 1) << " µs | " << fmt(s.max, 1) << " µs | "
+       << (H == 18 ? verdict(20000.0, s.median, 0.5) : "") << " |\n";
+  }
+
+  // Global targets over every run.
+  int violations = 0, failures = 0;
+  double worst_speed = 0.0, worst_ay = 0.0, rtf_min = INFINITY;
+  std::string worst_speed_run, worst_ay_run;
+  for (const auto& d : done) {
+    violations += d.m.safe_distance_violations;
+    failures += d.m.qp_failures;
+    const bool noisy = d.spec.position_noise_std_m > 0.0;
+    const bool ay_off_offset = d.scenario == "offset_start" && !d.spec.controller.lateral_accel_limit;
+    if (!noisy && d.m.speed_error_max_mps > worst_speed) {
+      worst_speed = d.m.speed_error_max_mps;
+      worst_speed_run = d.spec.name;
+    }
+    if (!noisy && !ay_off_offset && d.m.max_lateral_accel_mps2 > worst_ay) {
+      worst_ay = d.m.max_lateral_accel_mps2;
+      worst_ay_run = d.spec.name;
+    }
+    if (d.plant == PlantKind::kFourWheel) rtf_min = std::min(rtf_min, d.m.real_time_factor);
+  }
+  targets.push_back({"zero safe-distance violations (all runs)", std::to_string(violations), violations == 0});
+  targets.push_back({"zero QP failures (all runs)", std::to_string(failures), failures == 0});
+  targets.push_back({"speed error <= 0.5 m/s in every run without noise",
+                     fmt(worst_speed, 3) + " m/s (" + worst_speed_run + ")", worst_speed <= 0.5});
+  targets.push_back({"lateral acceleration <= 2 m/s² in every run without noise (offset runs with a_y off "
+                     "excepted)",
+                     fmt(worst_ay, 2) + " m/s² (" + worst_ay_run + ")", worst_ay <= 2.0});
+  targets.push_back({"suite finishes in <= 60 s", fmt(wall, 1) + " s", wall <= 60.0});
+  targets.push_back({"four-wheel closed loop >= 200x real time (slowest run)", fmt(rtf_min, 0) + "x",
+                     rtf_min >= 200.0});
+
+  md << "\n## Targets\n\n| target | measured | |\n|---|---|---|\n";
+  for (const auto& t : targets) md << "| " << t.what << " | " << t.measured << " | " << (t.holds ? "holds" : "**missed**") << " |\n";
+  md << "\nSuite wall time: " << fmt(wall, 1) << " s on this machine.\n";
+
+  results["targets"] = Json::array();
+  for (const auto& t : targets) results["targets"].push_back({{"target", t.what}, {"measured", t.measured}, {"holds", t.holds}});
+  writeFileAtomic(opt.out_dir + "/results.json", results.dump(2) + "\n");
+  writeFileAtomic(opt.out_dir + "/report.md", md.str());
+}
+
+}  // namespace truckmpc::io

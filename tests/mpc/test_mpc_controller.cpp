@@ -1,0 +1,283 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// The LTV-MPC against independent references: exact tracking of a consistent reference, the
+// closed-form LQ solution, a brute-force forward simulation of the linear prediction, and the
+// binding of each constraint family.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <stdexcept>
+#include <string>
+
+#include "mpc/mpc_test_util.hpp"
+#include "truckmpc/mpc/mpc_controller.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
+
+// Counting global allocator: the control step must not touch the heap after setup.
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+void* operator new(std::size_t n) {
+  if (g_counting.load()) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace truckmpc::mpc {
+namespace {
+
+using testing::makeConsistentReference;
+
+constexpr double kDt = 0.05;
+
+MpcInput window(const testing::ConsistentReference& ref, int k, int H, const State& z0, const Input& u_prev) {
+  MpcInput in;
+  in.z0 = z0;
+  in.z_ref = std::span<const State>(ref.z).subspan(k, H + 1);
+  in.u_ref = std::span<const Input>(ref.u).subspan(k, H + 1);
+  in.u_prev = u_prev;
+  return in;
+}
+
+TEST(MpcController, TracksConsistentReferenceExactly) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel plant(params);
+  MpcSettings s;
+  MpcController mpc(params, s);
+  const auto ref = makeConsistentReference(plant, 600, kDt, 10.0, 0.2, 0.03);
+  State z = ref.z[0];
+  Input u_prev = ref.u[0];
+  double worst = 0.0;
+  for (int k = 0; k + s.horizon + 1 < 600; ++k) {
+    const auto& r = mpc.step(window(ref, k, s.horizon, z, u_prev));
+    ASSERT_EQ(r.status, MpcStatus::kOptimal) << k;
+    EXPECT_LT(r.state_slack.cwiseAbs().maxCoeff(), 1e-9);
+    z = plant.step(z, r.u, kDt);
+    u_prev = r.u;
+    worst = std::max(worst, (z - ref.z[k + 1]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-8);
+}
+
+TEST(MpcController, WithoutActiveConstraintsEqualsLqAndBruteForceCondensing) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel model(params);
+  MpcSettings s;
+  s.horizon = 10;
+  MpcController mpc(params, s);
+  const auto ref = makeConsistentReference(model, 40, kDt, 10.0, 0.1, 0.02);
+  State z0 = ref.z[0];
+  z0[kY] += 0.02;  // a small error: no constraint becomes active
+  z0[kVx] += 0.05;
+  const auto& r = mpc.step(window(ref, 0, s.horizon, z0, ref.u[0]));
+  ASSERT_EQ(r.status, MpcStatus::kOptimal);
+  ASSERT_EQ(r.active_constraints, 7);  // only the seven slack lower bounds eps >= 0
+
+  // Brute force: simulate the linear error model column by column.
+  const int H = s.horizon, nu = 2 * H;
+  std::vector<StateMatrix> A(H);
+  std::vector<InputMatrix> B(H);
+  std::vector<State> c(H);
+  for (int i = 0; i < H; ++i) {
+    const State zn = model.stepWithJacobians(ref.z[i], ref.u[i], kDt, A[i], B[i]);
+    c[i] = zn - ref.z[i + 1];
+  }
+  auto simulate = [&](const Eigen::VectorXd& ut, const State& zt0, bool affine) {
+    Eigen::VectorXd out(6 * H);
+    State zt = zt0;
+    for (int i = 0; i < H; ++i) {
+      zt = A[i] * zt + B[i] * ut.segment<2>(2 * i) + (affine ? c[i] : State::Zero());
+      out.segment<6>(6 * i) = zt;
+    }
+    return out;
+  };
+  State zt0 = z0 - ref.z[0];
+  Eigen::MatrixXd Gamma(6 * H, nu);
+  for (int j = 0; j < nu; ++j) Gamma.col(j) = simulate(Eigen::VectorXd::Unit(nu, j), State::Zero(), false);
+  const Eigen::VectorXd e = simulate(Eigen::VectorXd::Zero(nu), zt0, true);
+  EXPECT_LT((Gamma - mpc.predictionMatrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((e - mpc.freeResponse()).cwiseAbs().maxCoeff(), 1e-12);
+  // A random input sequence: condensed prediction = forward simulation.
+  const Eigen::VectorXd ut = Eigen::VectorXd::Random(nu) * 0.1;
+  EXPECT_LT((mpc.predictionMatrix() * ut + mpc.freeResponse() - simulate(ut, zt0, true)).cwiseAbs().maxCoeff(), 1e-12);
+
+  Eigen::VectorXd qbar(6 * H), rbar(nu);
+  for (int i = 0; i < H; ++i) qbar.segment<6>(6 * i) = i == H - 1 ? s.qf_diag : s.q_diag;
+  for (int i = 0; i < H; ++i) rbar.segment<2>(2 * i) = s.r_diag;
+  const Eigen::MatrixXd Hq = 2.0 * (Gamma.transpose() * qbar.asDiagonal() * Gamma + Eigen::MatrixXd(rbar.asDiagonal()));
+  const Eigen::VectorXd fq = 2.0 * Gamma.transpose() * qbar.asDiagonal() * e;
+  EXPECT_LT((Hq - mpc.lastQp().H.topLeftCorner(nu, nu)).cwiseAbs().maxCoeff() / Hq.cwiseAbs().maxCoeff(), 1e-12);
+  const Eigen::VectorXd lq = -Hq.llt().solve(fq);
+  for (int i = 0; i < H; ++i) {
+    EXPECT_NEAR(r.u_pred[i][kAccel], lq(2 * i) + ref.u[i][kAccel], 1e-9);
+    EXPECT_NEAR(r.u_pred[i][kSteer], lq(2 * i + 1) + ref.u[i][kSteer], 1e-9);
+  }
+}
+
+TEST(MpcController, AccelerationBoundBinds) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel model(params);
+  MpcSettings s;
+  MpcController mpc(params, s);
+  testing::ConsistentReference ref;
+  State z = State::Zero();
+  z[kVx] = 5.0;
+  for (int i = 0; i < 40; ++i) {  // the reference demands 2 m/s^2
+    ref.z.push_back(z);
+    ref.u.push_back(Input(2.0, 0.0));
+    z = model.step(z, Input(2.0, 0.0), kDt);
+  }
+  const auto& r = mpc.step(window(ref, 0, s.horizon, ref.z[0], Input(1.0, 0.0)));
+  ASSERT_EQ(r.status, MpcStatus::kOptimal);
+  EXPECT_NEAR(r.u[kAccel], 1.0, 1e-9);
+  for (const auto& u : r.u_pred) EXPECT_LE(u[kAccel], 1.0 + 1e-9);
+}
+
+TEST(MpcController, SteeringStepIsRateLimited) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel model(params);
+  MpcSettings s;
+  s.lateral_accel_limit = false;
+  MpcController mpc(params, s);
+  // A consistent reference whose steering steps from 0 to 0.3 rad at once: only a rate-limited
+  // ramp of 3 rad/s * 0.05 s = 0.15 rad per step can follow it.
+  testing::ConsistentReference ref;
+  State z = State::Zero();
+  z[kVx] = 10.0;
+  for (int i = 0; i < 40; ++i) {
+    ref.z.push_back(z);
+    ref.u.push_back(Input(0.0, 0.3));
+    z = model.step(z, Input(0.0, 0.3), kDt);
+  }
+  const auto& r = mpc.step(window(ref, 0, s.horizon, ref.z[0], Input::Zero()));
+  ASSERT_EQ(r.status, MpcStatus::kOptimal);
+  const double max_step = s.steer_rate_max_rad_s * s.dt_s;
+  EXPECT_NEAR(r.u[kSteer], max_step, 1e-9);
+  double prev = 0.0;
+  for (const auto& u : r.u_pred) {
+    EXPECT_LE(std::abs(u[kSteer] - prev), max_step + 1e-9);
+    prev = u[kSteer];
+  }
+}
+
+TEST(MpcController, NeverPredictedCloserThanSafeDistanceToSlowerVehicle) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel plant(params);
+  MpcSettings s;
+  MpcController mpc(params, s);
+  const int steps = 1400;
+  const auto ref = makeConsistentReference(plant, steps + s.horizon + 2, kDt, 10.0, 0.0, 0.0);
+  State z = ref.z[0];
+  Input u_prev = ref.u[0];
+  OtherVehicle lead;
+  lead.x_m = 45.0;
+  lead.speed_mps = 9.0;
+  double min_margin = 1e9;
+  bool ever_constrained = false;
+  for (int k = 0; k < steps; ++k) {
+    MpcInput in = window(ref, k, s.horizon, z, u_prev);
+    in.vehicles = std::span<const OtherVehicle>(&lead, 1);
+    const auto& r = mpc.step(in);
+    ASSERT_EQ(r.status, MpcStatus::kOptimal) << k;
+    ever_constrained |= r.distance_constraint_active;
+    for (int i = 1; i <= s.horizon; ++i) {
+      const double gap = lead.x_m + i * kDt * lead.speed_mps - r.z_pred[i][kX];
+      const double d_safe = std::max(s.min_distance_m, s.headway_s * r.z_pred[i][kVx] + s.standstill_distance_m);
+      min_margin = std::min(min_margin, gap - d_safe);
+    }
+    z = plant.step(z, r.u, kDt);
+    u_prev = r.u;
+    lead.x_m += kDt * lead.speed_mps;
+    const double gap_now = lead.x_m - z[kX];
+    ASSERT_GE(gap_now, std::max(s.min_distance_m, s.headway_s * z[kVx] + s.standstill_distance_m) - 1e-6) << k;
+  }
+  EXPECT_TRUE(ever_constrained);
+  EXPECT_GE(min_margin, -1e-6);
+  EXPECT_NEAR(z[kVx], 9.0, 0.05);  // it ends up following at the lead's speed
+}
+
+TEST(MpcController, InfeasibleDistanceTriggersFallback) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel model(params);
+  MpcSettings s;
+  MpcController mpc(params, s);
+  const auto ref = makeConsistentReference(model, 40, kDt, 10.0, 0.0, 0.0);
+  OtherVehicle stopped;
+  stopped.x_m = 8.0;  // well inside the 20 m minimum distance, standing still
+  MpcInput in = window(ref, 0, s.horizon, ref.z[0], Input::Zero());
+  in.vehicles = std::span<const OtherVehicle>(&stopped, 1);
+  const auto& r = mpc.step(in);
+  EXPECT_EQ(r.status, MpcStatus::kFallback);
+  EXPECT_TRUE(r.fallback);
+  EXPECT_EQ(r.qp_status, qp::QpStatus::kInfeasible);
+  EXPECT_TRUE(r.u.allFinite());
+  EXPECT_LT(r.u[kAccel], 0.0);
+  EXPECT_GE(r.u[kAccel], -s.emergency_decel_mps2);
+}
+
+TEST(MpcController, NanStateGivesInvalidInputAndFiniteCommand) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel model(params);
+  MpcSettings s;
+  MpcController mpc(params, s);
+  const auto ref = makeConsistentReference(model, 40, kDt, 10.0, 0.0, 0.0);
+  State z0 = ref.z[0];
+  z0[kY] = std::nan("");
+  const auto& r = mpc.step(window(ref, 0, s.horizon, z0, Input::Zero()));
+  EXPECT_EQ(r.status, MpcStatus::kInvalidInput);
+  EXPECT_TRUE(r.u.allFinite());
+}
+
+TEST(MpcController, StepAllocatesNothingAfterSetup) {
+  const auto params = vehicle::loadDefaultTruck();
+  const vehicle::BicycleModel plant(params);
+  MpcSettings s;
+  MpcController mpc(params, s);
+  const auto ref = makeConsistentReference(plant, 200, kDt, 10.0, 0.2, 0.05);
+  OtherVehicle lead;
+  lead.x_m = 30.0;
+  lead.speed_mps = 9.0;
+  State z = ref.z[0];
+  z[kY] += 0.5;  // start off the path: slacks and several constraints become active
+  Input u_prev = Input::Zero();
+  mpc.step(window(ref, 0, s.horizon, z, u_prev));  // first (cold) step may size nothing either
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 1; k < 150; ++k) {
+    MpcInput in = window(ref, k, s.horizon, z, u_prev);
+    in.vehicles = std::span<const OtherVehicle>(&lead, 1);
+    const auto& r = mpc.step(in);
+    z = plant.step(z, r.u, kDt);
+    u_prev = r.u;
+    lead.x_m += kDt * lead.speed_mps;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+TEST(MpcSettings, BadSettingsAreNamed) {
+  auto message = [](auto mutate) {
+    MpcSettings s;
+    mutate(s);
+    try {
+      s.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message([](MpcSettings& s) { s.horizon = 0; }).find("horizon"), std::string::npos);
+  EXPECT_NE(message([](MpcSettings& s) { s.r_diag[1] = 0.0; }).find("r_diag"), std::string::npos);
+  EXPECT_NE(message([](MpcSettings& s) { s.q_diag[2] = -1.0; }).find("q_diag"), std::string::npos);
+  EXPECT_NE(message([](MpcSettings& s) { s.dt_s = std::nan(""); }).find("dt_s"), std::string::npos);
+  EXPECT_EQ(message([](MpcSettings&) {}), "");
+}
+
+}  // namespace
+}  // namespace truckmpc::mpc
