@@ -92,6 +92,7 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.terminal_closing_time_s = c.number("terminal_closing_time_s", 0.0, 20.0, s.terminal_closing_time_s);
   s.emergency_decel_mps2 = c.number("emergency_decel_mps2", 0.1, 10.0, s.emergency_decel_mps2);
   s.affine_residual = c.boolean("affine_residual", s.affine_residual);
+  s.prediction_substeps = static_cast<int>(c.integer("prediction_substeps", 1, 64, s.prediction_substeps));
   s.warm_start = c.boolean("warm_start", s.warm_start);
   s.model.heading = headingMode(c, "heading", s.model.heading);
   s.model.integrator = integrator(c, "integrator", s.model.integrator);
@@ -261,16 +262,19 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
     rs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, rs.jerk_max_mps3);
     rs.min_speed_mps = speed.number("min_speed_mps", 0.1, 60.0, rs.min_speed_mps);
     rs.start_speed_mps = speed.number("start_speed_mps", -1.0, 60.0, rs.start_speed_mps);
-    rs.limit_s_m = limit_s;
-    rs.limit_mps = limit_v;
+    if (!limit_v.empty()) {  // the CSV's own speed-limit column, when it has one
+      rs.limit_s_m = limit_s;
+      rs.limit_mps = limit_v;
+    }
     profile = reference::roadSpeedProfile(path, rs);
   }
   speed.finish();
 
   reference::ReferenceOptions ro;
   ro.dt_s = spec.controller.dt_s;
+  ro.steering = reference::SteeringReference::kDynamicSteadyState;
   if (auto r = root.optionalMap("reference")) {
-    ro.steering = r->choice("steering", {"kinematic", "dynamic_steady_state"}, "kinematic") == "kinematic"
+    ro.steering = r->choice("steering", {"kinematic", "dynamic_steady_state"}, "dynamic_steady_state") == "kinematic"
                       ? reference::SteeringReference::kKinematic
                       : reference::SteeringReference::kDynamicSteadyState;
     ro.heading = r->choice("heading", {"waypoint_chord", "path_tangent"}, "waypoint_chord") == "waypoint_chord"
@@ -286,13 +290,15 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
     spec.duration_s = root.number("duration_s", 0.05, 3600.0);
   }
   root.finish();
-  base.trajectory = reference::makeTrajectory(path, profile, base.vehicle, ro, spec.duration_s, spec.controller.horizon);
   spec.validate();
 
+  // One reference per plant: a dynamic steady-state reference is that of the prediction model.
   std::vector<ScenarioRun> runs;
   for (auto p : plants) {
     ScenarioRun r = base;
     r.spec.plant = p;
+    r.trajectory = reference::makeTrajectory(path, profile, sim::predictionParams(base.vehicle, p, spec.prediction_tyres),
+                                             ro, spec.duration_s, spec.controller.horizon);
     r.spec.name = scenario + (variant.empty() ? "" : "/" + variant) + "/" + sim::toString(p);
     runs.push_back(std::move(r));
   }

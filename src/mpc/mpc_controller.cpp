@@ -59,6 +59,9 @@ void MpcSettings::validate() const {
   require(std::isfinite(terminal_closing_time_s) && terminal_closing_time_s >= 0.0, "terminal_closing_time_s", ">= 0 s");
   require(max_vehicles >= 0 && max_vehicles <= 16, "max_vehicles", "an integer in [0, 16]");
   require(std::isfinite(emergency_decel_mps2) && emergency_decel_mps2 > 0.0, "emergency_decel_mps2", "> 0");
+  require(prediction_substeps >= 1 && prediction_substeps <= 64 &&
+              (prediction_substeps & (prediction_substeps - 1)) == 0,
+          "prediction_substeps", "a power of two in [1, 64]");
   model.validate();
   qp.validate();
 }
@@ -221,10 +224,23 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     model_.jacobians(zr, ur, w.Ac[i], w.Bc[i]);
     w.fc[i] = model_.derivative(zr, ur);
     State znext;
-    if (s.model.integrator == vehicle::Integrator::kEuler) {
+    if (s.model.integrator == vehicle::Integrator::kEuler && s.prediction_substeps == 1) {
       w.Ad[i] = StateMatrix::Identity() + dt * w.Ac[i];
       w.Bd[i] = dt * w.Bc[i];
       znext = zr + dt * w.fc[i];
+    } else if (s.model.integrator == vehicle::Integrator::kEuler) {
+      // N Euler sub-steps of the linearisation, by repeated doubling: (P, Q) -> (P^2, Q + P Q).
+      const double h = dt / s.prediction_substeps;
+      StateMatrix P = StateMatrix::Identity() + h * w.Ac[i];
+      InputMatrix Q = h * w.Bc[i];
+      for (int n = 1; n < s.prediction_substeps; n *= 2) {
+        Q += P * Q;
+        P = (P * P).eval();
+      }
+      w.Ad[i] = P;
+      w.Bd[i] = Q;
+      znext = zr;
+      for (int n = 0; n < s.prediction_substeps; ++n) znext += h * model_.derivative(znext, ur);
     } else {
       znext = model_.stepWithJacobians(zr, ur, dt, w.Ad[i], w.Bd[i]);
     }
@@ -309,16 +325,19 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       }
     }
   }
-  // Lateral acceleration a_y = v_y_dot + v_x psi_dot, linearised at the reference (soft).
+  // Lateral acceleration, soft, as a_y ~= v_x psi_dot (the steady-state part of v_y_dot + v_x
+  // psi_dot), linearised at the reference. The transient v_y_dot is left out: at a reference with
+  // v_y,ref = 0, which is not an equilibrium of the dynamic model, its linearisation is far off
+  // and would bind the limit where the truck is nowhere near it.
   for (int i = 0; i < H; ++i) {
     const int r_up = w.row_ay + 2 * i, r_lo = r_up + 1;
     if (!s.lateral_accel_limit) continue;
     const State& zr = in.z_ref[i];
     const double vx = zr[kVx];
-    Eigen::Matrix<double, 1, kNumStates> gz = w.Ac[i].row(kVy) + vx * w.Ac[i].row(kPsi);
+    Eigen::Matrix<double, 1, kNumStates> gz = vx * w.Ac[i].row(kPsi);
     gz(kVx) += w.fc[i][kPsi];
-    const Eigen::Matrix<double, 1, kNumInputs> gu = w.Bc[i].row(kVy) + vx * w.Bc[i].row(kPsi);
-    double a0 = w.fc[i][kVy] + vx * w.fc[i][kPsi];
+    const Eigen::Matrix<double, 1, kNumInputs> gu = vx * w.Bc[i].row(kPsi);
+    double a0 = vx * w.fc[i][kPsi];
     auto row_up = q.C.row(r_up);
     if (i == 0) {
       a0 += gz.dot(zt0);

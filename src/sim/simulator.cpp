@@ -294,6 +294,17 @@ RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s) {
   return m;
 }
 
+vehicle::VehicleParams predictionParams(const vehicle::VehicleParams& params, PlantKind plant,
+                                        PredictionTyres tyres) {
+  vehicle::VehicleParams prediction = params;
+  if (plant == PlantKind::kFourWheel && tyres == PredictionTyres::kMatched) {
+    const vehicle::FourWheelPlant probe(params);
+    prediction.chassis.cornering_stiffness_front_n_rad = probe.corneringStiffnessFrontNRad();
+    prediction.chassis.cornering_stiffness_rear_n_rad = probe.corneringStiffnessRearNRad();
+  }
+  return prediction;
+}
+
 RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& ref, const RunSpec& spec,
               const QpObserver& observer) {
   spec.validate();
@@ -313,14 +324,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   out.spec = spec;
   out.trace.reserve(steps);
 
-  // The prediction model's tyres: the plant's own small-slip stiffness unless told otherwise.
-  vehicle::VehicleParams prediction = params;
-  if (spec.plant == PlantKind::kFourWheel && spec.prediction_tyres == PredictionTyres::kMatched) {
-    const vehicle::FourWheelPlant probe(params);
-    prediction.chassis.cornering_stiffness_front_n_rad = probe.corneringStiffnessFrontNRad();
-    prediction.chassis.cornering_stiffness_rear_n_rad = probe.corneringStiffnessRearNRad();
-  }
-  mpc::MpcController controller(prediction, cs);
+  mpc::MpcController controller(predictionParams(params, spec.plant, spec.prediction_tyres), cs);
   std::unique_ptr<Plant> plant;
   if (spec.plant == PlantKind::kBicycle) {
     plant = std::make_unique<BicyclePlant>(params, spec);

@@ -49,6 +49,7 @@ TEST(MpcController, TracksConsistentReferenceExactly) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel plant(params);
   MpcSettings s;
+  s.prediction_substeps = 1;  // the prediction is then the plant itself (one Euler step)
   MpcController mpc(params, s);
   const auto ref = makeConsistentReference(plant, 600, kDt, 10.0, 0.2, 0.03);
   State z = ref.z[0];
@@ -70,6 +71,7 @@ TEST(MpcController, WithoutActiveConstraintsEqualsLqAndBruteForceCondensing) {
   const vehicle::BicycleModel model(params);
   MpcSettings s;
   s.horizon = 10;
+  s.prediction_substeps = 1;  // compared with one Euler step of the model below
   MpcController mpc(params, s);
   const auto ref = makeConsistentReference(model, 40, kDt, 10.0, 0.1, 0.02);
   State z0 = ref.z[0];

@@ -75,6 +75,12 @@ struct MpcSettings {
   double emergency_decel_mps2 = 1.0; ///< fallback deceleration when the QP has no solution [m/s^2]
 
   bool affine_residual = true;       ///< include c_i (false: as the thesis)
+  /// Forward-Euler sub-steps per T_s of the prediction (a power of two; 1 = thesis eq. 5.2).
+  /// A_i, B_i are the N-step Euler map of the model linearised at (z_ref,i, u_ref,i); c_i uses
+  /// the nonlinear model. One Euler step of 50 ms is unstable for stiff tyres: with the
+  /// Burckhardt slope at the static load (10-19 x table 5.1) the yaw mode has lambda T_s < -2
+  /// below about 12 m/s, and the condensed Hessian's condition number reaches 1e12.
+  int prediction_substeps = 8;
   vehicle::BicycleOptions model;     ///< prediction model options (heading mode, integrator)
   qp::QpSettings qp;                 ///< solver settings
   bool warm_start = true;            ///< carry the QP working set from step to step

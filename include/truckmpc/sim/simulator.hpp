@@ -187,6 +187,11 @@ struct RunResult {
 /// Called after every control step with the step index and its QP (for --dump-qp).
 using QpObserver = std::function<void(int step, const qp::QpProblem& problem)>;
 
+/// The parameters of the controller's prediction model (and of a dynamic steady-state
+/// reference) for a run: the plant's own small-slip tyre stiffness, or table 5.1.
+vehicle::VehicleParams predictionParams(const vehicle::VehicleParams& params, PlantKind plant,
+                                        PredictionTyres tyres);
+
 /// Runs one closed loop. Throws std::invalid_argument for a bad spec or a reference shorter
 /// than the run plus one horizon; the loop itself never throws.
 RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& trajectory,

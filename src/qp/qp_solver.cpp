@@ -1,0 +1,839 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// The dual active-set method of Goldfarb & Idnani (1983) in the form of Powell (1985): with
+// H = L L', J = L^{-T} Q and J' N = [R; 0] for the active normals N, the minimiser of the QP on
+// the active set is x = J1 R^{-T} b - J2 J2' f, and adding or dropping a constraint is a
+// sequence of Givens rotations on J and R. See docs/qp_solver.md.
+#include "truckmpc/qp/qp_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace truckmpc::qp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// r_k (the change of multiplier k per unit step) counts as positive above this, relative to
+// max(1, ||r||_inf): a few hundred rounding errors of the back-substitution.
+constexpr double kDirectionTolerance = 1e-12;
+
+void requirePositive(const char* name, double value) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(std::string("QpSettings.") + name + " = " + std::to_string(value) +
+                                ": must be a finite number > 0");
+  }
+}
+
+void requireOpenUnit(const char* name, double value) {
+  if (!(value > 0.0 && value < 1.0)) {
+    throw std::invalid_argument(std::string("QpSettings.") + name + " = " + std::to_string(value) +
+                                ": must be in (0, 1)");
+  }
+}
+
+void requireAtLeastOne(const char* name, int value) {
+  if (value < 1) {
+    throw std::invalid_argument(std::string("QpSettings.") + name + " = " + std::to_string(value) +
+                                ": must be >= 1");
+  }
+}
+
+bool allFinite(const Eigen::VectorXd& v) noexcept {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+bool noNaN(const Eigen::VectorXd& v) noexcept {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (std::isnan(v[i])) return false;
+  }
+  return true;
+}
+
+// The hot loops are compiled twice, for AVX2 and for the baseline ISA, and dispatched at load
+// time (GCC function multi-versioning): faster on current CPUs without -march flags that would
+// tie the binary to the build machine.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define TRUCKMPC_QP_MULTIVERSION __attribute__((target_clones("avx2", "default")))
+#else
+#define TRUCKMPC_QP_MULTIVERSION
+#endif
+
+// y = A x for a column-major rows x cols matrix, four columns per sweep.
+TRUCKMPC_QP_MULTIVERSION
+void gemvColumnMajor(const double* a, int rows, int cols, const double* x,
+                     double* __restrict y) noexcept {
+  for (int i = 0; i < rows; ++i) y[i] = 0.0;
+  const auto ld = static_cast<std::ptrdiff_t>(rows);
+  int j = 0;
+  for (; j + 4 <= cols; j += 4) {
+    const double* __restrict c0 = a + j * ld;
+    const double* __restrict c1 = c0 + ld;
+    const double* __restrict c2 = c1 + ld;
+    const double* __restrict c3 = c2 + ld;
+    const double x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], x3 = x[j + 3];
+    for (int i = 0; i < rows; ++i) y[i] += (c0[i] * x0 + c1[i] * x1) + (c2[i] * x2 + c3[i] * x3);
+  }
+  for (; j < cols; ++j) {
+    const double* __restrict c0 = a + j * ld;
+    const double x0 = x[j];
+    for (int i = 0; i < rows; ++i) y[i] += c0[i] * x0;
+  }
+}
+
+// H + shift I = L L' (left-looking Cholesky, lower triangle of h read); false when a pivot is
+// <= pivot_floor. Then row j of j0 = L^{-T} is column j of L^{-1} (forward substitution).
+TRUCKMPC_QP_MULTIVERSION
+bool choleskyKernel(const double* h, int n, double shift, double pivot_floor, double* l) noexcept {
+  const auto ld = static_cast<std::ptrdiff_t>(n);
+  for (int j = 0; j < n; ++j) {
+    double* __restrict lj = l + j * ld;
+    const double* hj = h + j * ld;
+    for (int i = j; i < n; ++i) lj[i] = hj[i];
+    lj[j] += shift;
+    for (int k = 0; k < j; ++k) {
+      const double* __restrict lk = l + k * ld;
+      const double a = lk[j];
+      if (a == 0.0) continue;
+      for (int i = j; i < n; ++i) lj[i] -= a * lk[i];
+    }
+    const double pivot = lj[j];
+    if (!(pivot > pivot_floor)) return false;
+    const double root = std::sqrt(pivot);
+    lj[j] = root;
+    const double inv = 1.0 / root;
+    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
+  }
+  return true;
+}
+
+// j0 = L^{-T} (upper triangular; its strictly lower triangle is not touched). Column i of j0 is
+// row i of Y = L^{-1}; the forward substitution L Y = I runs on all of Y at once, row k of Y
+// updating the rows below it, so that every update is a contiguous AXPY on a column of j0.
+TRUCKMPC_QP_MULTIVERSION
+void inverseTransposeKernel(const double* l, int n, double* __restrict inv_diag,
+                            double* __restrict j0) noexcept {
+  const auto ld = static_cast<std::ptrdiff_t>(n);
+  for (int k = 0; k < n; ++k) inv_diag[k] = 1.0 / l[k * ld + k];
+  for (int i = 0; i < n; ++i) {
+    double* ci = j0 + i * ld;
+    for (int r = 0; r < i; ++r) ci[r] = 0.0;
+    ci[i] = 1.0;
+  }
+  for (int k = 0; k < n; ++k) {
+    double* __restrict ck = j0 + k * ld;
+    const double s = inv_diag[k];
+    for (int r = 0; r <= k; ++r) ck[r] *= s;
+    const double* lk = l + k * ld;
+    for (int i = k + 1; i < n; ++i) {
+      const double a = lk[i];
+      if (a == 0.0) continue;
+      double* __restrict ci = j0 + i * ld;
+      for (int r = 0; r <= k; ++r) ci[r] -= a * ck[r];
+    }
+  }
+}
+
+// out[i] = sum_j a(i, j)^2 for a column-major rows x cols matrix; four columns per sweep, so
+// that out is read and written once per four columns.
+TRUCKMPC_QP_MULTIVERSION
+void sumSquaresOfRows(const double* a, int rows, int cols, double* __restrict out) noexcept {
+  for (int i = 0; i < rows; ++i) out[i] = 0.0;
+  const auto ld = static_cast<std::ptrdiff_t>(rows);
+  int j = 0;
+  for (; j + 4 <= cols; j += 4) {
+    const double* __restrict c0 = a + j * ld;
+    const double* __restrict c1 = c0 + ld;
+    const double* __restrict c2 = c1 + ld;
+    const double* __restrict c3 = c2 + ld;
+    for (int i = 0; i < rows; ++i) {
+      out[i] += (c0[i] * c0[i] + c1[i] * c1[i]) + (c2[i] * c2[i] + c3[i] * c3[i]);
+    }
+  }
+  for (; j < cols; ++j) {
+    const double* __restrict c0 = a + j * ld;
+    for (int i = 0; i < rows; ++i) out[i] += c0[i] * c0[i];
+  }
+}
+
+// The Givens-like transform of Powell (1985) on two columns: (a, b) <- (cc a + ss b,
+// xny (a + a_new) - b), with xny = ss / (1 + cc) and cc >= 0.
+TRUCKMPC_QP_MULTIVERSION
+void rotatePair(double* __restrict a, double* __restrict b, int len, double cc, double ss,
+                double xny) noexcept {
+  for (int k = 0; k < len; ++k) {
+    const double t1 = a[k];
+    const double t2 = b[k];
+    const double na = t1 * cc + t2 * ss;
+    a[k] = na;
+    b[k] = xny * (t1 + na) - t2;
+  }
+}
+
+}  // namespace
+
+const char* toString(QpStatus status) noexcept {
+  switch (status) {
+    case QpStatus::kSolved:
+      return "solved";
+    case QpStatus::kInfeasible:
+      return "infeasible";
+    case QpStatus::kIterationLimit:
+      return "iteration_limit";
+    case QpStatus::kNumericalError:
+      return "numerical_error";
+    case QpStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+void QpSettings::validate() const {
+  requirePositive("primal_tolerance", primal_tolerance);
+  requirePositive("dual_tolerance", dual_tolerance);
+  requireAtLeastOne("max_iterations", max_iterations);
+  requireOpenUnit("linear_dependence_tolerance", linear_dependence_tolerance);
+  requireOpenUnit("singular_tolerance", singular_tolerance);
+  requirePositive("proximal_rho", proximal_rho);
+  requirePositive("proximal_tolerance", proximal_tolerance);
+  requireAtLeastOne("max_proximal_iterations", max_proximal_iterations);
+  requirePositive("infinity", infinity);
+}
+
+void WorkingSet::clear() {
+  std::fill(rows.begin(), rows.end(), ActiveSide::kInactive);
+  std::fill(bounds.begin(), bounds.end(), ActiveSide::kInactive);
+}
+
+int WorkingSet::size() const {
+  int count = 0;
+  for (ActiveSide s : rows) count += s != ActiveSide::kInactive ? 1 : 0;
+  for (ActiveSide s : bounds) count += s != ActiveSide::kInactive ? 1 : 0;
+  return count;
+}
+
+QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
+    : n_(n), n_eq_(n_eq), n_ineq_(n_ineq), settings_(settings) {
+  if (n < 1 || n_eq < 0 || n_ineq < 0) {
+    throw std::invalid_argument(
+        "QpSolver: dimensions n = " + std::to_string(n) + ", n_eq = " + std::to_string(n_eq) +
+        ", n_ineq = " + std::to_string(n_ineq) + ": need n >= 1, n_eq >= 0, n_ineq >= 0");
+  }
+  settings_.validate();
+  L_.setZero(n, n);
+  J0_.setZero(n, n);
+  J_.setZero(n, n);
+  R_.setZero(n, n);
+  for (Eigen::VectorXd* v : {&x_, &f_eff_, &d_, &z_, &r_, &u_, &w_, &np_, &x_prev_}) v->setZero(n);
+  cx_.setZero(n_ineq);
+  row_scale_.setZero(n_ineq);
+  eq_scale_.setZero(n_eq);
+  lo_.setZero(n_ineq + n);
+  hi_.setZero(n_ineq + n);
+  active_id_.assign(n, -1);
+  active_side_.assign(n, 0);
+  state_.assign(n_eq + n_ineq + n, 0);
+  result_.x.setZero(n);
+  result_.y_eq.setZero(n_eq);
+  result_.y_c.setZero(n_ineq);
+  result_.y_bounds.setZero(n);
+  result_.working_set = WorkingSet(n, n_ineq);
+}
+
+const QpResult& QpSolver::solve(const QpProblem& problem) noexcept {
+  return run(problem, nullptr, false);
+}
+
+const QpResult& QpSolver::solve(const QpProblem& problem, const WorkingSet& warm) noexcept {
+  return run(problem, &warm, false);
+}
+
+const QpResult& QpSolver::resolveSameHessian(const QpProblem& problem,
+                                             const WorkingSet* warm) noexcept {
+  return run(problem, warm, true);
+}
+
+bool QpSolver::dimensionsMatch(const QpProblem& p) const noexcept {
+  const auto n = static_cast<Eigen::Index>(n_);
+  if (p.H.rows() != n || p.H.cols() != n || p.f.size() != n) return false;
+  if (p.l.size() != n || p.u.size() != n) return false;
+  if (p.A_eq.rows() != n_eq_ || p.b_eq.size() != n_eq_) return false;
+  if (n_eq_ > 0 && p.A_eq.cols() != n) return false;
+  if (p.C.rows() != n_ineq_ || p.l_c.size() != n_ineq_ || p.u_c.size() != n_ineq_) return false;
+  if (n_ineq_ > 0 && p.C.cols() != n) return false;
+  return true;
+}
+
+// Scales every row of A_eq and C to unit Euclidean norm (the scale is undone in the
+// multipliers). A non-finite norm means a NaN or Inf entry (or an overflow): invalid input.
+bool QpSolver::scaleRows(const QpProblem& p) noexcept {
+  sumSquaresOfRows(p.C.data(), n_ineq_, n_, row_scale_.data());
+  sumSquaresOfRows(p.A_eq.data(), n_eq_, n_, eq_scale_.data());
+  for (int i = 0; i < n_ineq_; ++i) {
+    const double s = row_scale_[i];
+    if (!std::isfinite(s)) return false;
+    row_scale_[i] = s > 0.0 ? 1.0 / std::sqrt(s) : 0.0;
+  }
+  for (int i = 0; i < n_eq_; ++i) {
+    const double s = eq_scale_[i];
+    if (!std::isfinite(s)) return false;
+    eq_scale_[i] = s > 0.0 ? 1.0 / std::sqrt(s) : 0.0;
+  }
+  return true;
+}
+
+// H = L L' by a left-looking Cholesky on the lower triangle; J0 = L^{-T}. When a pivot is tiny
+// (H singular to working precision) the factorisation is redone for H + rho I and the solve
+// runs proximal-point iterations.
+bool QpSolver::factorHessian(const QpProblem& p) noexcept {
+  const int n = n_;
+  double max_diag = 1.0;
+  for (int j = 0; j < n; ++j) {
+    for (int i = j; i < n; ++i) {
+      if (!std::isfinite(p.H(i, j))) return false;
+    }
+    max_diag = std::max(max_diag, std::abs(p.H(j, j)));
+  }
+  const double pivot_floor = settings_.singular_tolerance * max_diag;
+  auto cholesky = [&](double shift) {
+    return choleskyKernel(p.H.data(), n, shift, pivot_floor, L_.data());
+  };
+  proximal_ = false;
+  rho_ = 0.0;
+  if (!cholesky(0.0)) {
+    proximal_ = true;
+    rho_ = settings_.proximal_rho * max_diag;
+    if (!cholesky(rho_)) return false;  // H has a negative eigenvalue below -rho: not convex
+  }
+  // The strictly lower triangle of J0 stays zero from construction: only i >= j is written.
+  inverseTransposeKernel(L_.data(), n, np_.data(), J0_.data());
+  return true;
+}
+
+// Scaled row bounds and variable bounds; +-inf where there is no bound. Detects l > u and
+// inconsistent zero rows.
+QpStatus QpSolver::prepareBounds(const QpProblem& p) noexcept {
+  const double big = settings_.infinity;
+  const double tol = settings_.primal_tolerance;
+  if (!allFinite(p.f) || !allFinite(p.b_eq) || !std::isfinite(p.objective_constant) ||
+      !noNaN(p.l_c) || !noNaN(p.u_c) || !noNaN(p.l) || !noNaN(p.u)) {
+    return QpStatus::kInvalidInput;
+  }
+  bool infeasible = false;
+  for (int i = 0; i < n_ineq_; ++i) {
+    const double l = p.l_c[i], u = p.u_c[i], s = row_scale_[i];
+    if (l > u) infeasible = true;
+    if (s == 0.0) {  // a zero row: 0 must lie within its bounds
+      if ((l > -big && l > tol) || (u < big && u < -tol)) infeasible = true;
+      lo_[i] = -kInf;
+      hi_[i] = kInf;
+      continue;
+    }
+    lo_[i] = l > -big ? l * s : -kInf;
+    hi_[i] = u < big ? u * s : kInf;
+  }
+  for (int j = 0; j < n_; ++j) {
+    const double l = p.l[j], u = p.u[j];
+    if (l > u) infeasible = true;
+    lo_[n_ineq_ + j] = l > -big ? l : -kInf;
+    hi_[n_ineq_ + j] = u < big ? u : kInf;
+  }
+  for (int i = 0; i < n_eq_; ++i) {
+    if (eq_scale_[i] == 0.0 && std::abs(p.b_eq[i]) > tol) infeasible = true;
+  }
+  return infeasible ? QpStatus::kInfeasible : QpStatus::kSolved;
+}
+
+void QpSolver::resetFactorisation() noexcept {
+  J_ = J0_;
+  q_ = 0;
+  q_eq_ = 0;
+  std::fill(state_.begin(), state_.end(), std::int8_t{0});
+}
+
+double QpSolver::rhsOf(int id, int side) const noexcept {
+  if (id < n_eq_) return problem_->b_eq[id] * eq_scale_[id];
+  const int k = id - n_eq_;
+  return side > 0 ? lo_[k] : -hi_[k];
+}
+
+// d = J' n for the normal n of constraint `id` on `side`.
+void QpSolver::computeD(int id, int side) noexcept {
+  const QpProblem& p = *problem_;
+  const int bound0 = n_eq_ + n_ineq_;
+  if (id >= bound0) {  // a bound: n = side e_j, so d is row j of J
+    const int j = id - bound0;
+    const double sgn = side;
+    for (int k = 0; k < n_; ++k) d_[k] = sgn * J_(j, k);
+    return;
+  }
+  if (id < n_eq_) {
+    const double s = eq_scale_[id];
+    for (int k = 0; k < n_; ++k) np_[k] = s * p.A_eq(id, k);
+  } else {
+    const int i = id - n_eq_;
+    const double s = side * row_scale_[i];
+    for (int k = 0; k < n_; ++k) np_[k] = s * p.C(i, k);
+  }
+  d_.noalias() = J_.transpose() * np_;
+}
+
+// Adds the constraint whose d = J' n is in d_: one Householder reflection P on the columns
+// q..n-1 of J maps d(q..n-1) to (alpha, 0, ..., 0) (Powell's sequence of Givens rotations gives the
+// same J up to signs, in more flops and with a serial chain of square roots), then
+// (d(0..q-1), alpha) becomes column q of R. The columns of active constraints are untouched, as
+// their normals are orthogonal to the columns q..n-1 of J.
+void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
+  const int n = n_;
+  const int q = q_;
+  double* d = d_.data();
+  double tail2 = 0.0;
+  for (int k = q + 1; k < n; ++k) tail2 += d[k] * d[k];
+  if (tail2 > 0.0) {
+    const double norm = std::sqrt(d[q] * d[q] + tail2);
+    const double alpha = d[q] >= 0.0 ? -norm : norm;
+    d[q] -= alpha;  // v = d(q..n-1) - alpha e_1
+    const double beta = 1.0 / (norm * (norm + std::abs(d[q] + alpha)));  // 2 / v'v
+    const int len = n - q;
+    double* __restrict w = z_.data();
+    const double* v = d + q;
+    Eigen::Map<Eigen::VectorXd> wv(w, n);
+    wv.noalias() = J_.middleCols(q, len) * Eigen::Map<const Eigen::VectorXd>(v, len);
+    for (int k = 0; k < n; ++k) w[k] *= beta;
+    for (int c = 0; c < len; ++c) {
+      double* __restrict col = J_.data() + static_cast<Eigen::Index>(q + c) * n;
+      const double vc = v[c];
+      if (vc == 0.0) continue;
+      for (int k = 0; k < n; ++k) col[k] -= vc * w[k];
+    }
+    d[q] = alpha;
+  }
+  double* rq = R_.data() + static_cast<Eigen::Index>(q_) * n;
+  for (int i = 0; i <= q_; ++i) rq[i] = d[i];
+  active_id_[q_] = id;
+  active_side_[q_] = static_cast<std::int8_t>(side);
+  u_[q_] = multiplier;
+  state_[id] = static_cast<std::int8_t>(side);
+  ++q_;
+  if (id < n_eq_) ++q_eq_;
+}
+
+// Removes the constraint at active position `pos` (an inequality): its column leaves R, the
+// Hessenberg remainder is made triangular again by rotations of rows of R and columns of J.
+void QpSolver::dropPosition(int pos) noexcept {
+  const int n = n_;
+  const int q = q_;
+  state_[active_id_[pos]] = 0;
+  for (int j = pos; j < q - 1; ++j) {
+    double* dst = R_.data() + static_cast<Eigen::Index>(j) * n;
+    const double* src = dst + n;
+    for (int i = 0; i <= j + 1; ++i) dst[i] = src[i];
+    active_id_[j] = active_id_[j + 1];
+    active_side_[j] = active_side_[j + 1];
+    u_[j] = u_[j + 1];
+  }
+  for (int j = pos; j < q - 1; ++j) {
+    double cc = R_(j, j);
+    double ss = R_(j + 1, j);
+    if (ss == 0.0) continue;
+    const double h = std::sqrt(cc * cc + ss * ss);
+    cc /= h;
+    ss /= h;
+    R_(j + 1, j) = 0.0;
+    if (cc < 0.0) {
+      cc = -cc;
+      ss = -ss;
+      R_(j, j) = -h;
+    } else {
+      R_(j, j) = h;
+    }
+    const double xny = ss / (1.0 + cc);
+    for (int k = j + 1; k < q - 1; ++k) {
+      const double t1 = R_(j, k);
+      const double t2 = R_(j + 1, k);
+      const double na = t1 * cc + t2 * ss;
+      R_(j, k) = na;
+      R_(j + 1, k) = xny * (t1 + na) - t2;
+    }
+    double* a = J_.data() + static_cast<Eigen::Index>(j) * n;
+    rotatePair(a, a + n, n, cc, ss, xny);
+  }
+  --q_;
+}
+
+// The minimiser on the active set and its multipliers, from the factorisation:
+//   w = J' f,  R' v = b_W,  x = J1 v - J2 w2,  R u = v + w1.
+void QpSolver::recomputePrimalDual() noexcept {
+  const int n = n_;
+  const int q = q_;
+  w_.noalias() = J_.transpose() * f_eff_;
+  double* v = r_.data();
+  for (int i = 0; i < q; ++i) {  // forward substitution with R' (lower)
+    const double* ri = R_.data() + static_cast<Eigen::Index>(i) * n;
+    double sum = rhsOf(active_id_[i], active_side_[i]);
+    for (int k = 0; k < i; ++k) sum -= ri[k] * v[k];
+    v[i] = sum / ri[i];
+  }
+  for (int i = 0; i < q; ++i) d_[i] = v[i];
+  for (int i = q; i < n; ++i) d_[i] = -w_[i];
+  x_.noalias() = J_ * d_;
+  for (int i = q - 1; i >= 0; --i) {  // back substitution with R
+    double sum = v[i] + w_[i];
+    for (int k = i + 1; k < q; ++k) sum -= R_(i, k) * u_[k];
+    u_[i] = sum / R_(i, i);
+  }
+}
+
+// Drops inequalities with a negative multiplier (the most negative first) until the point is
+// dual feasible, which the dual method needs as its start. Returns the number of drops.
+int QpSolver::makeDualFeasible() noexcept {
+  int drops = 0;
+  while (true) {
+    double umax = 1.0;
+    for (int k = 0; k < q_; ++k) umax = std::max(umax, std::abs(u_[k]));
+    const double floor = -settings_.dual_tolerance * umax;
+    int worst = -1;
+    double worst_u = floor;
+    for (int k = q_eq_; k < q_; ++k) {
+      if (u_[k] < worst_u) {
+        worst_u = u_[k];
+        worst = k;
+      }
+    }
+    if (worst < 0) return drops;
+    dropPosition(worst);
+    ++drops;
+    recomputePrimalDual();
+  }
+}
+
+bool QpSolver::equalitiesConsistent() const noexcept {
+  // An equality skipped as linearly dependent must hold at x (it is a combination of active
+  // ones, so it holds everywhere on their affine set or nowhere).
+  const QpProblem& p = *problem_;
+  const double tol = settings_.primal_tolerance;
+  for (int i = 0; i < n_eq_; ++i) {
+    if (state_[i] != 0 || eq_scale_[i] == 0.0) continue;
+    const double b = p.b_eq[i] * eq_scale_[i];
+    const double v = p.A_eq.row(i).dot(x_) * eq_scale_[i];
+    if (std::abs(v - b) > tol * std::max(1.0, std::abs(b)) * 1e3) return false;
+  }
+  return true;
+}
+
+// The dual iterations of Goldfarb & Idnani (1983), steps 1-3: pick the most violated constraint
+// (scaled violation; ties to the lowest id), step along the primal direction z = J2 J2' n and
+// the dual direction r = R^{-1} J1' n, partial steps drop the blocking constraint, a full step
+// adds it. No blocking constraint and no primal direction proves infeasibility.
+QpStatus QpSolver::dualIterations(int& iterations) noexcept {
+  const QpProblem& p = *problem_;
+  const int n = n_;
+  const int m = n_ineq_;
+  const double ptol = settings_.primal_tolerance;
+  const double dep2 = settings_.linear_dependence_tolerance * settings_.linear_dependence_tolerance;
+  bool refined = false;
+  while (true) {
+    if (m > 0) gemvColumnMajor(p.C.data(), m, n, x_.data(), cx_.data());
+    int best = -1;
+    int best_side = 0;
+    double best_viol = 0.0;
+    double best_s = 0.0;  // n'x - b of the chosen constraint (negative)
+    for (int i = 0; i < m; ++i) {
+      if (state_[n_eq_ + i] != 0) continue;
+      const double v = cx_[i] * row_scale_[i];
+      const double lo = lo_[i], hi = hi_[i];
+      if (v < lo) {
+        const double viol = lo - v;
+        if (viol > ptol * std::max(1.0, std::abs(lo)) && viol > best_viol) {
+          best_viol = viol;
+          best = n_eq_ + i;
+          best_side = 1;
+          best_s = -viol;
+        }
+      } else if (v > hi) {
+        const double viol = v - hi;
+        if (viol > ptol * std::max(1.0, std::abs(hi)) && viol > best_viol) {
+          best_viol = viol;
+          best = n_eq_ + i;
+          best_side = -1;
+          best_s = -viol;
+        }
+      }
+    }
+    const int bound0 = n_eq_ + m;
+    for (int j = 0; j < n; ++j) {
+      if (state_[bound0 + j] != 0) continue;
+      const double v = x_[j];
+      const double lo = lo_[m + j], hi = hi_[m + j];
+      if (v < lo) {
+        const double viol = lo - v;
+        if (viol > ptol * std::max(1.0, std::abs(lo)) && viol > best_viol) {
+          best_viol = viol;
+          best = bound0 + j;
+          best_side = 1;
+          best_s = -viol;
+        }
+      } else if (v > hi) {
+        const double viol = v - hi;
+        if (viol > ptol * std::max(1.0, std::abs(hi)) && viol > best_viol) {
+          best_viol = viol;
+          best = bound0 + j;
+          best_side = -1;
+          best_s = -viol;
+        }
+      }
+    }
+    if (!std::isfinite(best_viol)) return QpStatus::kNumericalError;
+    if (best < 0) {
+      if (refined) return QpStatus::kSolved;
+      // Re-derive x and u from the factorisation, removing the drift of the updates x += t z.
+      // Rows have unit norm, so when x moves by less than ptol / 10 (Euclidean) no violation
+      // grows by more than that and the check just made still holds.
+      np_ = x_;
+      recomputePrimalDual();
+      const int drops = makeDualFeasible();
+      iterations += drops;
+      if (drops == 0 && (x_ - np_).squaredNorm() <= 0.01 * ptol * ptol) return QpStatus::kSolved;
+      refined = true;
+      continue;
+    }
+    refined = false;
+
+    double u_p = 0.0;
+    double s_p = best_s;
+    while (true) {
+      if (iterations >= settings_.max_iterations) return QpStatus::kIterationLimit;
+      computeD(best, best_side);
+      const int q = q_;
+      double d2 = 0.0, dz2 = 0.0;
+      for (int k = 0; k < q; ++k) d2 += d_[k] * d_[k];
+      for (int k = q; k < n; ++k) dz2 += d_[k] * d_[k];
+      d2 += dz2;
+      // r = R^{-1} d1
+      double rmax = 1.0;
+      for (int i = q - 1; i >= 0; --i) {
+        double sum = d_[i];
+        for (int k = i + 1; k < q; ++k) sum -= R_(i, k) * r_[k];
+        r_[i] = sum / R_(i, i);
+        rmax = std::max(rmax, std::abs(r_[i]));
+      }
+      const double rtol = kDirectionTolerance * rmax;
+      double t1 = kInf;
+      int block = -1;
+      for (int k = q_eq_; k < q; ++k) {
+        if (r_[k] > rtol) {
+          const double ratio = u_[k] / r_[k];
+          if (ratio < t1) {
+            t1 = ratio;
+            block = k;
+          }
+        }
+      }
+      const bool has_direction = dz2 > dep2 * d2 && dz2 > 0.0;
+      const double t2 = has_direction ? -s_p / dz2 : kInf;
+      if (block < 0 && !has_direction) return QpStatus::kInfeasible;
+      if (!has_direction) {  // a step in the dual space only
+        for (int k = 0; k < q; ++k) u_[k] -= t1 * r_[k];
+        u_p += t1;
+        dropPosition(block);
+        ++iterations;
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      if (!std::isfinite(t)) return QpStatus::kNumericalError;
+      z_.noalias() = J_.rightCols(n - q) * d_.tail(n - q);
+      x_.noalias() += t * z_;
+      for (int k = 0; k < q; ++k) u_[k] -= t * r_[k];
+      u_p += t;
+      s_p += t * dz2;
+      ++iterations;
+      if (t2 <= t1) {
+        addColumn(best, best_side, u_p);
+        break;
+      }
+      dropPosition(block);
+    }
+  }
+}
+
+bool QpSolver::sameWorkingSet(const WorkingSet& warm) const noexcept {
+  for (int i = 0; i < n_ineq_; ++i) {
+    const std::int8_t s = state_[n_eq_ + i];
+    const ActiveSide w = warm.rows[i];
+    if ((s == 0) != (w == ActiveSide::kInactive)) return false;
+    if (s != 0 && (s > 0) != (w == ActiveSide::kLower)) return false;
+  }
+  const int bound0 = n_eq_ + n_ineq_;
+  for (int j = 0; j < n_; ++j) {
+    const std::int8_t s = state_[bound0 + j];
+    const ActiveSide w = warm.bounds[j];
+    if ((s == 0) != (w == ActiveSide::kInactive)) return false;
+    if (s != 0 && (s > 0) != (w == ActiveSide::kLower)) return false;
+  }
+  return true;
+}
+
+const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool reuse) noexcept {
+  const auto t_start = std::chrono::steady_clock::now();
+  result_.iterations = 0;
+  result_.proximal_iterations = 0;
+  problem_ = &p;
+  if (!dimensionsMatch(p) || (warm != nullptr && (static_cast<int>(warm->rows.size()) != n_ineq_ ||
+                                                  static_cast<int>(warm->bounds.size()) != n_))) {
+    finish(QpStatus::kInvalidInput, p);
+    result_.solve_time_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start)
+            .count();
+    return result_;
+  }
+  reuse = reuse && factor_valid_;
+  QpStatus status = QpStatus::kSolved;
+  if (!reuse) {
+    factor_valid_ = false;
+    active_valid_ = false;
+    if (!scaleRows(p) || !factorHessian(p)) status = QpStatus::kInvalidInput;
+    factor_valid_ = status == QpStatus::kSolved;
+  }
+  if (status == QpStatus::kSolved) status = prepareBounds(p);
+  if (status != QpStatus::kSolved) {
+    finish(status, p);
+    result_.solve_time_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start)
+            .count();
+    return result_;
+  }
+
+  int iterations = 0;
+  // The working set to start from: the current factorisation when it matches, else rebuilt.
+  bool keep = reuse && active_valid_ && warm != nullptr && sameWorkingSet(*warm);
+  if (keep) {
+    for (int k = q_eq_; k < q_; ++k) {
+      if (!std::isfinite(rhsOf(active_id_[k], active_side_[k]))) keep = false;
+    }
+  }
+  if (!keep) {
+    resetFactorisation();
+    const double dep2 =
+        settings_.linear_dependence_tolerance * settings_.linear_dependence_tolerance;
+    auto tryAdd = [&](int id, int side) {
+      if (q_ >= n_) return;
+      computeD(id, side);
+      double d2 = 0.0, dz2 = 0.0;
+      for (int k = 0; k < q_; ++k) d2 += d_[k] * d_[k];
+      for (int k = q_; k < n_; ++k) dz2 += d_[k] * d_[k];
+      d2 += dz2;
+      if (dz2 > dep2 * d2 && dz2 > 0.0) addColumn(id, side, 0.0);
+    };
+    for (int i = 0; i < n_eq_; ++i) {
+      if (eq_scale_[i] != 0.0) tryAdd(i, 1);
+    }
+    if (warm != nullptr) {
+      const int bound0 = n_eq_ + n_ineq_;
+      for (int j = 0; j < n_; ++j) {
+        const ActiveSide s = warm->bounds[j];
+        if (s == ActiveSide::kLower && lo_[n_ineq_ + j] > -kInf) tryAdd(bound0 + j, 1);
+        if (s == ActiveSide::kUpper && hi_[n_ineq_ + j] < kInf) tryAdd(bound0 + j, -1);
+      }
+      for (int i = 0; i < n_ineq_; ++i) {
+        const ActiveSide s = warm->rows[i];
+        if (s == ActiveSide::kLower && lo_[i] > -kInf) tryAdd(n_eq_ + i, 1);
+        if (s == ActiveSide::kUpper && hi_[i] < kInf) tryAdd(n_eq_ + i, -1);
+      }
+    }
+  }
+  active_valid_ = true;
+
+  f_eff_ = p.f;
+  x_prev_.setZero();
+  recomputePrimalDual();
+  if (!equalitiesConsistent()) {
+    status = QpStatus::kInfeasible;
+  } else {
+    iterations += makeDualFeasible();
+    status = dualIterations(iterations);
+    if (proximal_ && status == QpStatus::kSolved) {
+      // Proximal-point iterations: x_{k+1} = argmin f(x) + rho/2 ||x - x_k||^2, each warm
+      // started from the last working set with the same factorisation of H + rho I.
+      int outer = 1;
+      double fmax = 1.0;
+      for (int j = 0; j < n_; ++j) fmax = std::max(fmax, std::abs(p.f[j]));
+      const double prox_stop = settings_.proximal_tolerance * fmax;
+      while (true) {
+        // x_{k+1} is the exact solution of the QP with f + rho (x_{k+1} - x_k): stop when that
+        // perturbation of f is negligible.
+        double dx = 0.0;
+        for (int j = 0; j < n_; ++j) dx = std::max(dx, std::abs(x_[j] - x_prev_[j]));
+        if (rho_ * dx <= prox_stop) break;
+        if (outer >= settings_.max_proximal_iterations) {
+          status = QpStatus::kIterationLimit;
+          break;
+        }
+        ++outer;
+        x_prev_ = x_;
+        f_eff_.noalias() = p.f - rho_ * x_prev_;
+        recomputePrimalDual();
+        iterations += makeDualFeasible();
+        status = dualIterations(iterations);
+        if (status != QpStatus::kSolved) break;
+      }
+      result_.proximal_iterations = outer;
+    }
+  }
+  result_.iterations = iterations;
+  finish(status, p);
+  result_.solve_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start).count();
+  return result_;
+}
+
+void QpSolver::finish(QpStatus status, const QpProblem& p) noexcept {
+  result_.x = x_;
+  result_.y_eq.setZero();
+  result_.y_c.setZero();
+  result_.y_bounds.setZero();
+  WorkingSet& ws = result_.working_set;
+  std::fill(ws.rows.begin(), ws.rows.end(), ActiveSide::kInactive);
+  std::fill(ws.bounds.begin(), ws.bounds.end(), ActiveSide::kInactive);
+  if (status == QpStatus::kInvalidInput) {
+    result_.status = status;
+    result_.objective = 0.0;
+    return;
+  }
+  const int bound0 = n_eq_ + n_ineq_;
+  for (int k = 0; k < q_; ++k) {
+    const int id = active_id_[k];
+    const int side = active_side_[k];
+    if (id < n_eq_) {
+      result_.y_eq[id] = -u_[k] * eq_scale_[id];
+    } else if (id < bound0) {
+      result_.y_c[id - n_eq_] = -u_[k] * side * row_scale_[id - n_eq_];
+      ws.rows[id - n_eq_] = side > 0 ? ActiveSide::kLower : ActiveSide::kUpper;
+    } else {
+      result_.y_bounds[id - bound0] = -u_[k] * side;
+      ws.bounds[id - bound0] = side > 0 ? ActiveSide::kLower : ActiveSide::kUpper;
+    }
+  }
+  // 1/2 x'Hx + f'x from the lower triangle of H.
+  double quad = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    const double xj = x_[j];
+    double col = 0.5 * p.H(j, j) * xj;
+    for (int i = j + 1; i < n_; ++i) col += p.H(i, j) * x_[i];
+    quad += xj * col;
+  }
+  result_.objective = quad + p.f.dot(x_) + p.objective_constant;
+  bool finite = allFinite(x_) && std::isfinite(result_.objective);
+  for (int k = 0; k < q_; ++k) finite = finite && std::isfinite(u_[k]);
+  if (status == QpStatus::kSolved && !finite) status = QpStatus::kNumericalError;
+  result_.status = status;
+}
+
+}  // namespace truckmpc::qp

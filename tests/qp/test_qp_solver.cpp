@@ -1,0 +1,676 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// QpSolver against independent references: planted solutions and KKT residuals of seeded random
+// QPs of MPC size, ALGLIB's dense interior-point QP solver, the statuses on infeasible, invalid
+// and iteration-limited problems, warm = cold on a slowly varying sequence, and zero heap
+// allocations in solve().
+#include <gtest/gtest.h>
+#include <libalglib/optimization.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "truckmpc/qp/qp_solver.hpp"
+
+// ---- Heap allocation counting: every operator new and (on glibc) every malloc of the process
+// is counted while g_counting is set.
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+void countAllocation() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+}
+}  // namespace
+
+#if defined(__GLIBC__)
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t count, size_t size);
+void* __libc_realloc(void* ptr, size_t size);
+void* __libc_memalign(size_t alignment, size_t size);
+void __libc_free(void* ptr);
+void* malloc(size_t size) {
+  countAllocation();
+  return __libc_malloc(size);
+}
+void* calloc(size_t count, size_t size) {
+  countAllocation();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* ptr, size_t size) {
+  countAllocation();
+  return __libc_realloc(ptr, size);
+}
+void* aligned_alloc(size_t alignment, size_t size) {
+  countAllocation();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, size_t alignment, size_t size) {
+  countAllocation();
+  *out = __libc_memalign(alignment, size);
+  return *out != nullptr ? 0 : ENOMEM;
+}
+void free(void* ptr) {
+  __libc_free(ptr);
+}
+}
+#endif
+
+void* operator new(std::size_t size) {
+  countAllocation();
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void* operator new(std::size_t size, std::align_val_t al) {
+  countAllocation();
+  const std::size_t a = static_cast<std::size_t>(al);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t al) {
+  return operator new(size, al);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+
+namespace truckmpc::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct PlantedQp {
+  QpProblem problem;
+  Eigen::VectorXd x_star;  ///< the planted (unique) solution
+  double condition = 0.0;  ///< condition number of H
+};
+
+/// A strictly convex QP with n variables, n_eq equalities and m rows whose unique solution is a
+/// chosen x*: about n/4 rows active (half at each side), n/8 bounds active, strictly positive
+/// multipliers on them (strict complementarity), every inactive row and bound satisfied with a
+/// margin. H = V diag(lambda) V' with lambda log-spaced over [1/sqrt(cond), sqrt(cond)].
+inline PlantedQp plantedQp(int n, int n_eq, int m, double cond, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto randn = [&](int rows, int cols) {
+    Eigen::MatrixXd a(rows, cols);
+    for (int j = 0; j < cols; ++j)
+      for (int i = 0; i < rows; ++i) a(i, j) = normal(rng);
+    return a;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  PlantedQp out;
+  QpProblem& p = out.problem;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(randn(n, n));
+  const Eigen::MatrixXd v = qr.householderQ();
+  Eigen::VectorXd lambda(n);
+  for (int i = 0; i < n; ++i) lambda[i] = std::pow(cond, (i / double(std::max(1, n - 1))) - 0.5);
+  p.H = v * lambda.asDiagonal() * v.transpose();
+  p.H = 0.5 * (p.H + p.H.transpose()).eval();
+  out.condition = cond;
+  out.x_star = randn(n, 1);
+  p.A_eq = randn(n_eq, n);
+  p.b_eq = p.A_eq * out.x_star;
+  p.C = randn(m, n);
+  const Eigen::VectorXd cx = p.C * out.x_star;
+  p.l_c.resize(m);
+  p.u_c.resize(m);
+  Eigen::VectorXd y_c = Eigen::VectorXd::Zero(m);
+  const int active_rows = std::max(1, n / 4);
+  for (int i = 0; i < m; ++i) {
+    const double margin = 0.1 + unit(rng);
+    if (i < active_rows) {  // active: one side at c'x*, multiplier >= 0.1 in magnitude
+      const bool upper = i % 2 == 0;
+      const double mult = 0.1 + unit(rng);
+      p.u_c[i] = upper ? cx[i] : (unit(rng) < 0.5 ? inf : cx[i] + margin);
+      p.l_c[i] = upper ? (unit(rng) < 0.5 ? -inf : cx[i] - margin) : cx[i];
+      y_c[i] = upper ? mult : -mult;
+    } else {
+      const double kind = unit(rng);
+      p.l_c[i] = kind < 0.33 ? -inf : cx[i] - margin;
+      p.u_c[i] = kind > 0.66 ? inf : cx[i] + margin + unit(rng);
+      if (kind >= 0.33 && kind <= 0.66) p.u_c[i] = cx[i] + margin;
+    }
+  }
+  p.l.resize(n);
+  p.u.resize(n);
+  Eigen::VectorXd y_b = Eigen::VectorXd::Zero(n);
+  const int active_bounds = std::max(1, n / 8);
+  for (int j = 0; j < n; ++j) {
+    const double margin = 0.1 + unit(rng);
+    if (j < active_bounds) {
+      const bool upper = j % 2 == 1;
+      const double mult = 0.1 + unit(rng);
+      p.l[j] = upper ? out.x_star[j] - margin : out.x_star[j];
+      p.u[j] = upper ? out.x_star[j] : out.x_star[j] + margin;
+      y_b[j] = upper ? mult : -mult;
+    } else {
+      p.l[j] = unit(rng) < 0.3 ? -inf : out.x_star[j] - margin;
+      p.u[j] = unit(rng) < 0.3 ? inf : out.x_star[j] + margin;
+    }
+  }
+  const Eigen::VectorXd y_eq = randn(n_eq, 1);
+  // Stationarity H x* + f + A_eq' y_eq + C' y_c + y_b = 0 defines f.
+  p.f = -(p.H * out.x_star + p.A_eq.transpose() * y_eq + p.C.transpose() * y_c + y_b);
+  p.objective_constant = 0.5;
+  return out;
+}
+
+/// Independent KKT residuals of (x, y) for `p` (sign convention of QpResult).
+struct KktResiduals {
+  double stationarity = 0.0;     ///< ||Hx + f + A_eq'y_eq + C'y_c + y_b||_inf
+  double primal = 0.0;           ///< largest constraint violation
+  double dual = 0.0;             ///< largest multiplier of the wrong sign for an infinite side
+  double complementarity = 0.0;  ///< largest |y| times the slack of the side its sign selects
+};
+
+inline KktResiduals kktResiduals(const QpProblem& p, const QpResult& r) {
+  KktResiduals k;
+  const Eigen::MatrixXd h = p.H.selfadjointView<Eigen::Lower>();
+  Eigen::VectorXd g = h * r.x + p.f + r.y_bounds;
+  if (p.numEqualities() > 0) g += p.A_eq.transpose() * r.y_eq;
+  if (p.numInequalities() > 0) g += p.C.transpose() * r.y_c;
+  k.stationarity = g.cwiseAbs().maxCoeff();
+  if (p.numEqualities() > 0) k.primal = (p.A_eq * r.x - p.b_eq).cwiseAbs().maxCoeff();
+  auto side = [&](double value, double lo, double hi, double y) {
+    k.primal = std::max({k.primal, lo - value, value - hi});
+    // y > 0 pushes against the upper side, y < 0 against the lower one.
+    if (y > 0.0) {
+      if (std::isinf(hi))
+        k.dual = std::max(k.dual, y);
+      else
+        k.complementarity = std::max(k.complementarity, y * std::abs(hi - value));
+    } else if (y < 0.0) {
+      if (std::isinf(lo))
+        k.dual = std::max(k.dual, -y);
+      else
+        k.complementarity = std::max(k.complementarity, -y * std::abs(value - lo));
+    }
+  };
+  if (p.numInequalities() > 0) {
+    const Eigen::VectorXd cx = p.C * r.x;
+    for (int i = 0; i < p.numInequalities(); ++i) side(cx[i], p.l_c[i], p.u_c[i], r.y_c[i]);
+  }
+  for (int j = 0; j < p.numVariables(); ++j) side(r.x[j], p.l[j], p.u[j], r.y_bounds[j]);
+  return k;
+}
+
+struct AlglibSolution {
+  int termination = 0;
+  Eigen::VectorXd x;
+  double objective = 0.0;
+};
+
+// ALGLIB's dense interior-point method (minqpsetalgodenseipm) on the same QP, with stopping
+// tolerance eps.
+AlglibSolution solveWithAlglib(const QpProblem& p, double eps) {
+  const int n = p.numVariables();
+  const int n_eq = p.numEqualities();
+  const int m = p.numInequalities();
+  const Eigen::MatrixXd h = p.H.selfadjointView<Eigen::Lower>();
+  alglib::real_2d_array a;
+  a.setlength(n, n);
+  alglib::real_1d_array b, bndl, bndu;
+  b.setlength(n);
+  bndl.setlength(n);
+  bndu.setlength(n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) a[i][j] = h(i, j);
+    b[i] = p.f[i];
+    bndl[i] = std::isinf(p.l[i]) ? alglib::fp_neginf : p.l[i];
+    bndu[i] = std::isinf(p.u[i]) ? alglib::fp_posinf : p.u[i];
+  }
+  alglib::minqpstate state;
+  alglib::minqpreport report;
+  alglib::minqpcreate(n, state);
+  alglib::minqpsetquadraticterm(state, a);
+  alglib::minqpsetlinearterm(state, b);
+  alglib::minqpsetbc(state, bndl, bndu);
+  const int k = n_eq + m;
+  if (k > 0) {
+    alglib::real_2d_array c;
+    alglib::real_1d_array al, au;
+    c.setlength(k, n);
+    al.setlength(k);
+    au.setlength(k);
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < n; ++j) c[i][j] = i < n_eq ? p.A_eq(i, j) : p.C(i - n_eq, j);
+      const double lo = i < n_eq ? p.b_eq[i] : p.l_c[i - n_eq];
+      const double hi = i < n_eq ? p.b_eq[i] : p.u_c[i - n_eq];
+      al[i] = std::isinf(lo) ? alglib::fp_neginf : lo;
+      au[i] = std::isinf(hi) ? alglib::fp_posinf : hi;
+    }
+    alglib::minqpsetlc2dense(state, c, al, au, k);
+  }
+  alglib::minqpsetscaleautodiag(state);
+  alglib::minqpsetalgodenseipm(state, eps);
+  alglib::minqpoptimize(state);
+  alglib::real_1d_array x;
+  alglib::minqpresults(state, x, report);
+  AlglibSolution out;
+  out.termination = static_cast<int>(report.terminationtype);
+  out.x.resize(n);
+  for (int i = 0; i < n; ++i) out.x[i] = x[i];
+  out.objective = 0.5 * out.x.dot(h * out.x) + p.f.dot(out.x) + p.objective_constant;
+  return out;
+}
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+struct RandomCase {
+  int n, n_eq, m;
+  double cond;
+  unsigned seed;
+};
+
+std::vector<RandomCase> randomCases() {
+  std::vector<RandomCase> cases;
+  std::mt19937 rng(20260401);
+  for (unsigned k = 0; k < 12; ++k) {
+    const int n = 36 + static_cast<int>(rng() % 45);    // 36..80
+    const int m = 100 + static_cast<int>(rng() % 401);  // 100..500
+    cases.push_back({n, k % 3 == 0 ? 0 : 3, m, k % 2 == 0 ? 1e6 : 1e7, 1000 + k});
+  }
+  return cases;
+}
+
+TEST(QpSolverRandom, PlantedSolutionKktAndAlglibAgree) {
+  for (const RandomCase& c : randomCases()) {
+    SCOPED_TRACE("n=" + std::to_string(c.n) + " m=" + std::to_string(c.m) +
+                 " cond=" + std::to_string(c.cond) + " seed=" + std::to_string(c.seed));
+    const PlantedQp planted = plantedQp(c.n, c.n_eq, c.m, c.cond, c.seed);
+    const QpProblem& p = planted.problem;
+    QpSolver solver(c.n, c.n_eq, c.m);
+    const QpResult& r = solver.solve(p);
+    ASSERT_EQ(r.status, QpStatus::kSolved) << toString(r.status);
+    EXPECT_EQ(r.proximal_iterations, 0);  // H is positive definite
+    const double xs = std::max(1.0, planted.x_star.cwiseAbs().maxCoeff());
+    // Forward error of a backward-stable solve: condition number times unit roundoff, times n
+    // for the accumulation in the products (the active set is well conditioned by construction:
+    // random dense rows).
+    const double x_tol = planted.condition * kEps * c.n * xs;
+    EXPECT_LE((r.x - planted.x_star).cwiseAbs().maxCoeff(), x_tol);
+    // KKT residuals, computed here from x and y alone.
+    const KktResiduals kkt = kktResiduals(p, r);
+    const Eigen::MatrixXd h = p.H.selfadjointView<Eigen::Lower>();
+    const double scale = std::max(
+        {1.0, h.cwiseAbs().maxCoeff() * r.x.cwiseAbs().maxCoeff(), p.f.cwiseAbs().maxCoeff()});
+    EXPECT_LE(kkt.stationarity, planted.condition * kEps * c.n * scale);
+    // primal: the solver's tolerance 1e-9 on unit-norm rows; a row has norm <= sqrt(n) * max |c|.
+    const double row_norm = std::sqrt(c.n) * p.C.cwiseAbs().maxCoeff();
+    EXPECT_LE(kkt.primal, 1e-9 * row_norm * std::max(1.0, p.u_c.cwiseAbs().minCoeff()) + 1e-12);
+    EXPECT_EQ(kkt.dual, 0.0);  // no multiplier on an infinite side, exactly
+    EXPECT_LE(kkt.complementarity, 1e-9 * row_norm * scale);
+    // ALGLIB, an interior-point method stopped at eps: the objective agrees to the duality gap
+    // it leaves (eps relative, up to a factor for its scaling), the solution to what strong
+    // convexity allows from that objective error: ||dx||^2 <= 2 d_obj / lambda_min(H).
+    const double eps = 1e-10;
+    const AlglibSolution al = solveWithAlglib(p, eps);
+    ASSERT_GT(al.termination, 0);
+    const double obj_tol = 100.0 * eps * std::max(1.0, std::abs(r.objective));
+    EXPECT_NEAR(al.objective, r.objective, obj_tol);
+    const double lambda_min = 1.0 / std::sqrt(planted.condition);
+    EXPECT_LE((al.x - r.x).norm(), std::sqrt(2.0 * obj_tol / lambda_min));
+    EXPECT_NEAR(r.objective,
+                0.5 * planted.x_star.dot(h * planted.x_star) + p.f.dot(planted.x_star) +
+                    p.objective_constant,
+                1e-9 * std::max(1.0, std::abs(r.objective)));
+    std::printf(
+        "[random] n=%d m=%d neq=%d cond=%.0e it=%d |x-x*|=%.2e kkt(s=%.1e p=%.1e c=%.1e) "
+        "|obj-alglib|/|obj|=%.2e |x-x_alglib|=%.2e\n",
+        c.n, c.m, c.n_eq, c.cond, r.iterations, (r.x - planted.x_star).cwiseAbs().maxCoeff(),
+        kkt.stationarity, kkt.primal, kkt.complementarity,
+        std::abs(al.objective - r.objective) / std::max(1.0, std::abs(r.objective)),
+        (al.x - r.x).norm());
+  }
+}
+
+// Every active row duplicated (a linearly dependent pair each) and a degenerate vertex: the
+// solution is unchanged.
+TEST(QpSolverRandom, RedundantAndDegenerateConstraints) {
+  const PlantedQp planted = plantedQp(40, 2, 120, 1e4, 77);
+  QpProblem p = planted.problem;
+  const int m = p.numInequalities();
+  const int extra = 10;  // rows 0..9 are active in plantedQp (n / 4 = 10)
+  Eigen::MatrixXd c(m + extra + 1, p.numVariables());
+  c << p.C, p.C.topRows(extra), 2.0 * p.C.row(1) + 3.0 * p.C.row(3);
+  Eigen::VectorXd lc(m + extra + 1), uc(m + extra + 1);
+  const Eigen::VectorXd cx = planted.problem.C * planted.x_star;
+  const double combo = 2.0 * cx[1] + 3.0 * cx[3];  // rows 1 and 3 are active at their lower side
+  lc << p.l_c, p.l_c.head(extra), combo;           // weakly active (degenerate)
+  uc << p.u_c, p.u_c.head(extra), kInf;
+  p.C = c;
+  p.l_c = lc;
+  p.u_c = uc;
+  QpSolver solver(p.numVariables(), p.numEqualities(), p.numInequalities());
+  const QpResult& r = solver.solve(p);
+  ASSERT_EQ(r.status, QpStatus::kSolved) << toString(r.status);
+  EXPECT_LE((r.x - planted.x_star).cwiseAbs().maxCoeff(),
+            1e4 * kEps * 40 * std::max(1.0, planted.x_star.cwiseAbs().maxCoeff()));
+}
+
+// An LP (H = 0: proximal-point iterations) with a closed-form vertex solution:
+// min -x1 - x2  s.t.  x1 + 2 x2 <= 4,  3 x1 + x2 <= 6,  x >= 0  ->  x = (1.6, 1.2).
+TEST(QpSolverSemidefinite, LinearProgramVertex) {
+  QpProblem p;
+  p.H = Eigen::MatrixXd::Zero(2, 2);
+  p.f = Eigen::Vector2d(-1.0, -1.0);
+  p.A_eq.resize(0, 2);
+  p.b_eq.resize(0);
+  p.C.resize(2, 2);
+  p.C << 1.0, 2.0, 3.0, 1.0;
+  p.l_c = Eigen::Vector2d::Constant(-kInf);
+  p.u_c = Eigen::Vector2d(4.0, 6.0);
+  p.l = Eigen::Vector2d::Zero();
+  p.u = Eigen::Vector2d::Constant(kInf);
+  QpSolver solver(2, 0, 2);
+  const QpResult& r = solver.solve(p);
+  ASSERT_EQ(r.status, QpStatus::kSolved);
+  EXPECT_GE(r.proximal_iterations, 1);
+  EXPECT_NEAR(r.x[0], 1.6, 1e-9);
+  EXPECT_NEAR(r.x[1], 1.2, 1e-9);
+  EXPECT_NEAR(r.objective, -2.8, 1e-9);
+  // y_c = (0.4, 0.2) from -c = C' y (both rows at their upper side).
+  EXPECT_NEAR(r.y_c[0], 0.4, 1e-6);
+  EXPECT_NEAR(r.y_c[1], 0.2, 1e-6);
+}
+
+// An unbounded LP has no solution: never reported as solved.
+TEST(QpSolverSemidefinite, UnboundedIsNotSolved) {
+  QpProblem p;
+  p.H = Eigen::MatrixXd::Zero(2, 2);
+  p.f = Eigen::Vector2d(-1.0, 0.0);
+  p.A_eq.resize(0, 2);
+  p.b_eq.resize(0);
+  p.C.resize(0, 2);
+  p.l_c.resize(0);
+  p.u_c.resize(0);
+  p.l = Eigen::Vector2d::Zero();
+  p.u = Eigen::Vector2d::Constant(kInf);
+  QpSettings s;
+  s.max_proximal_iterations = 50;
+  QpSolver solver(2, 0, 0, s);
+  EXPECT_NE(solver.solve(p).status, QpStatus::kSolved);
+}
+
+QpProblem boxProblem() {
+  // min 1/2 ||x||^2 - 1'x, 0 <= x <= 1, one row x1 + x2 >= 0.5
+  QpProblem p;
+  p.H = Eigen::MatrixXd::Identity(2, 2);
+  p.f = Eigen::Vector2d(-1.0, -1.0);
+  p.A_eq.resize(0, 2);
+  p.b_eq.resize(0);
+  p.C = Eigen::RowVector2d(1.0, 1.0);
+  p.l_c = Eigen::VectorXd::Constant(1, 0.5);
+  p.u_c = Eigen::VectorXd::Constant(1, kInf);
+  p.l = Eigen::Vector2d::Zero();
+  p.u = Eigen::Vector2d::Ones();
+  return p;
+}
+
+TEST(QpSolverStatus, InfeasibleRowsAndBounds) {
+  QpSolver solver(2, 0, 1);
+  QpProblem p = boxProblem();
+  p.l_c[0] = 3.0;  // x1 + x2 >= 3 with x in [0, 1]^2: the dual step finds no blocking constraint
+  const QpResult& r = solver.solve(p);
+  EXPECT_EQ(r.status, QpStatus::kInfeasible);
+  p = boxProblem();
+  p.l[0] = 2.0;  // l > u
+  EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+}
+
+TEST(QpSolverStatus, InfeasibleEqualities) {
+  // x1 + x2 = 1 and 2 x1 + 2 x2 = 3: the second is dependent and inconsistent.
+  QpProblem p = boxProblem();
+  p.u = Eigen::Vector2d::Constant(kInf);
+  p.l = Eigen::Vector2d::Constant(-kInf);
+  p.A_eq.resize(2, 2);
+  p.A_eq << 1.0, 1.0, 2.0, 2.0;
+  p.b_eq = Eigen::Vector2d(1.0, 3.0);
+  QpSolver solver(2, 2, 1);
+  EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+  p.b_eq[1] = 2.0;  // consistent: solved, x1 = x2 = 0.5
+  const QpResult& r = solver.solve(p);
+  ASSERT_EQ(r.status, QpStatus::kSolved);
+  EXPECT_NEAR(r.x[0], 0.5, 1e-12);
+}
+
+TEST(QpSolverStatus, InfeasibleRandom) {
+  // A planted problem plus two rows that contradict each other: c'x >= b + 1, c'x <= b.
+  for (unsigned seed = 0; seed < 5; ++seed) {
+    PlantedQp planted = plantedQp(40, 2, 150, 1e6, 500 + seed);
+    QpProblem& p = planted.problem;
+    const int m = p.numInequalities();
+    p.C.conservativeResize(m + 2, Eigen::NoChange);
+    p.l_c.conservativeResize(m + 2);
+    p.u_c.conservativeResize(m + 2);
+    p.C.row(m) = p.C.row(m - 1) + p.C.row(m - 2);
+    p.C.row(m + 1) = p.C.row(m);
+    const double v = p.C.row(m).dot(planted.x_star);
+    p.l_c[m] = v + 1.0;
+    p.u_c[m] = kInf;
+    p.l_c[m + 1] = -kInf;
+    p.u_c[m + 1] = v;
+    QpSolver solver(40, 2, m + 2);
+    EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible) << "seed " << seed;
+  }
+}
+
+TEST(QpSolverStatus, IterationLimit) {
+  const PlantedQp planted = plantedQp(50, 0, 200, 1e6, 9);
+  QpSolver reference(50, 0, 200);
+  const int needed = reference.solve(planted.problem).iterations;
+  ASSERT_GT(needed, 3);
+  QpSettings s;
+  s.max_iterations = 3;
+  QpSolver solver(50, 0, 200, s);
+  const QpResult& r = solver.solve(planted.problem);
+  EXPECT_EQ(r.status, QpStatus::kIterationLimit);
+  EXPECT_LE(r.iterations, 3);
+}
+
+TEST(QpSolverStatus, InvalidInput) {
+  QpSolver solver(2, 0, 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto expectInvalid = [&](QpProblem p, const char* what) {
+    EXPECT_EQ(solver.solve(p).status, QpStatus::kInvalidInput) << what;
+    EXPECT_FALSE(solver.result().x.hasNaN()) << what;
+  };
+  QpProblem p = boxProblem();
+  p.H(1, 0) = nan;
+  expectInvalid(p, "NaN in H");
+  p = boxProblem();
+  p.f[1] = nan;
+  expectInvalid(p, "NaN in f");
+  p = boxProblem();
+  p.C(0, 1) = nan;
+  expectInvalid(p, "NaN in C");
+  p = boxProblem();
+  p.l[0] = nan;
+  expectInvalid(p, "NaN in l");
+  p = boxProblem();
+  p.u_c[0] = nan;
+  expectInvalid(p, "NaN in u_c");
+  p = boxProblem();
+  p.H(0, 0) = kInf;
+  expectInvalid(p, "Inf in H");
+  p = boxProblem();
+  p.H(0, 0) = -1.0;
+  expectInvalid(p, "indefinite H");
+  p = boxProblem();
+  p.f.resize(3);
+  p.f.setZero();
+  expectInvalid(p, "f of the wrong size");
+  p = boxProblem();
+  WorkingSet wrong(3, 1);
+  EXPECT_EQ(solver.solve(p, wrong).status, QpStatus::kInvalidInput);
+  QpSolver other(3, 0, 1);
+  EXPECT_EQ(other.solve(boxProblem()).status, QpStatus::kInvalidInput);
+  // and a valid solve afterwards still works: x = (1, 1) minus nothing -> (1, 1) is the box
+  // corner since the unconstrained minimiser is (1, 1)
+  const QpResult& r = solver.solve(boxProblem());
+  ASSERT_EQ(r.status, QpStatus::kSolved);
+  EXPECT_NEAR(r.x[0], 1.0, 1e-12);
+}
+
+TEST(QpSolverSettings, ValidateNamesTheField) {
+  QpSettings s;
+  s.primal_tolerance = -1.0;
+  try {
+    s.validate();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("primal_tolerance"), std::string::npos);
+  }
+  s = QpSettings{};
+  s.max_iterations = 0;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  EXPECT_THROW(QpSolver(2, 0, 0, s), std::invalid_argument);
+  EXPECT_THROW(QpSolver(0, 0, 0), std::invalid_argument);
+  EXPECT_STREQ(toString(QpStatus::kIterationLimit), "iteration_limit");
+  EXPECT_STREQ(toString(QpStatus::kSolved), "solved");
+}
+
+// A slowly varying sequence: H, C, f and bounds all drift a little each step.
+std::vector<QpProblem> slowSequence(int steps) {
+  const PlantedQp base = plantedQp(45, 0, 250, 1e6, 4242);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd dh(45, 45), dc(250, 45);
+  for (int j = 0; j < 45; ++j)
+    for (int i = 0; i < 45; ++i) dh(i, j) = normal(rng);
+  dh = (dh * dh.transpose()).eval() / 45.0;  // positive semidefinite drift keeps H definite
+  for (int j = 0; j < 45; ++j)
+    for (int i = 0; i < 250; ++i) dc(i, j) = normal(rng);
+  Eigen::VectorXd df(45);
+  for (int i = 0; i < 45; ++i) df[i] = normal(rng);
+  std::vector<QpProblem> seq;
+  for (int k = 0; k < steps; ++k) {
+    QpProblem p = base.problem;
+    const double t = 0.01 * k;
+    p.H += t * dh;
+    p.C += 0.1 * t * dc;
+    p.f += t * df;
+    for (int i = 0; i < 250; ++i) {
+      if (std::isfinite(p.u_c[i])) p.u_c[i] += 0.2 * t;
+    }
+    seq.push_back(p);
+  }
+  return seq;
+}
+
+TEST(QpSolverWarmStart, FewerIterationsSameSolution) {
+  const std::vector<QpProblem> seq = slowSequence(30);
+  QpSolver cold(45, 0, 250), warm(45, 0, 250);
+  int cold_total = 0, warm_total = 0;
+  WorkingSet ws(45, 250);
+  for (size_t k = 0; k < seq.size(); ++k) {
+    const QpResult& rc = cold.solve(seq[k]);
+    ASSERT_EQ(rc.status, QpStatus::kSolved);
+    const QpResult& rw = k == 0 ? warm.solve(seq[k]) : warm.solve(seq[k], ws);
+    ASSERT_EQ(rw.status, QpStatus::kSolved);
+    ws = rw.working_set;
+    if (k > 0) {
+      cold_total += rc.iterations;
+      warm_total += rw.iterations;
+    }
+    // Same unique minimiser: both are backward-stable solves with cond(H) ~ 1e6.
+    const double scale = std::max(1.0, rc.x.cwiseAbs().maxCoeff());
+    EXPECT_LE((rw.x - rc.x).cwiseAbs().maxCoeff(), 1e-8 * scale) << "step " << k;
+  }
+  std::printf("[warm] iterations over 29 steps: cold %d, warm %d\n", cold_total, warm_total);
+  EXPECT_LT(warm_total, cold_total);
+}
+
+TEST(QpSolverWarmStart, SameHessianReusesFactorisation) {
+  PlantedQp planted = plantedQp(40, 3, 160, 1e6, 31);
+  QpProblem p = planted.problem;
+  QpSolver solver(40, 3, 160), cold(40, 3, 160);
+  ASSERT_EQ(solver.solve(p).status, QpStatus::kSolved);
+  for (int k = 1; k <= 10; ++k) {
+    p.f = planted.problem.f * (1.0 + 0.02 * k);
+    p.l = planted.problem.l.array() - 0.01 * k;
+    p.b_eq = planted.problem.b_eq.array() + 0.01 * k;
+    const QpResult& rc = cold.solve(p);
+    ASSERT_EQ(rc.status, QpStatus::kSolved);
+    const WorkingSet ws = solver.result().working_set;
+    const QpResult& rs =
+        k % 2 == 0 ? solver.resolveSameHessian(p, &ws) : solver.resolveSameHessian(p);
+    ASSERT_EQ(rs.status, QpStatus::kSolved);
+    EXPECT_LE((rs.x - rc.x).cwiseAbs().maxCoeff(),
+              1e-8 * std::max(1.0, rc.x.cwiseAbs().maxCoeff()));
+  }
+}
+
+// Zero heap allocations in every solve path, on an MPC-sized problem.
+TEST(QpSolverAllocations, SolveNeverAllocates) {
+  const std::vector<QpProblem> seq = slowSequence(4);
+  QpProblem nan_problem = seq[0];
+  nan_problem.f[3] = std::numeric_limits<double>::quiet_NaN();
+  QpProblem infeasible = seq[0];
+  infeasible.l[0] = infeasible.u[0] + 1.0;
+  QpSolver solver(45, 0, 250);
+  WorkingSet ws(45, 250);
+  // A sanity check that the counter counts.
+  g_allocations = 0;
+  g_counting = true;
+  {
+    std::vector<double> probe(10);
+    (void)probe;
+  }
+  g_counting = false;
+  ASSERT_GT(g_allocations.load(), 0);
+  g_allocations = 0;
+  g_counting = true;
+  const QpStatus s0 = solver.solve(seq[0]).status;
+  ws = solver.result().working_set;
+  const QpStatus s1 = solver.solve(seq[1], ws).status;
+  const QpStatus s2 = solver.resolveSameHessian(seq[1], &solver.result().working_set).status;
+  const QpStatus s3 = solver.resolveSameHessian(seq[1]).status;
+  const QpStatus s4 = solver.solve(nan_problem).status;
+  const QpStatus s5 = solver.solve(infeasible).status;
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(s0, QpStatus::kSolved);
+  EXPECT_EQ(s1, QpStatus::kSolved);
+  EXPECT_EQ(s2, QpStatus::kSolved);
+  EXPECT_EQ(s3, QpStatus::kSolved);
+  EXPECT_EQ(s4, QpStatus::kInvalidInput);
+  EXPECT_EQ(s5, QpStatus::kInfeasible);
+}
+
+}  // namespace
+}  // namespace truckmpc::qp
