@@ -39,11 +39,12 @@ Loop makeReference(int n, double dt, double L) {
   return l;
 }
 
-void BM_MpcStep(benchmark::State& st) {
+void runSteps(benchmark::State& st, bool soft_bounds) {
   const int H = static_cast<int>(st.range(0));
   const auto params = vehicle::loadDefaultTruck();
   mpc::MpcSettings s;
   s.horizon = H;
+  s.soft_state_bounds = soft_bounds;
   mpc::MpcController ctrl(params, s);
   const vehicle::BicycleModel plant(params);
   const int n = 4000;
@@ -91,6 +92,10 @@ void BM_MpcStep(benchmark::State& st) {
     st.counters["share_solve"] = sum.solve_us / sum.total_us;
   }
 }
+void BM_MpcStep(benchmark::State& st) { runSteps(st, true); }
+// The cost of the soft state-error bounds: the same loop without them.
+void BM_MpcStepNoSoftBounds(benchmark::State& st) { runSteps(st, false); }
+BENCHMARK(BM_MpcStepNoSoftBounds)->Arg(18)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcStep)->Arg(5)->Arg(10)->Arg(15)->Arg(18)->Arg(20)->Arg(25)->Arg(30)->Arg(40)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

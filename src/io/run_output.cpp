@@ -87,6 +87,7 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   p["prediction_tyres"] = sim::toString(s.prediction_tyres);
   p["initial_lateral_offset_m"] = s.initial_lateral_offset_m;
   p["position_noise_std_m"] = s.position_noise_std_m;
+  p["estimator"] = s.odometry_kalman ? "odometry_kalman" : "none";
   p["vehicles"] = static_cast<int>(s.vehicles.size());
   p["vehicle"] = run.vehicle.name;
   j["parameters"] = p;

@@ -193,6 +193,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   }
   if (auto n = root.optionalMap("noise")) {
     spec.position_noise_std_m = n->number("position_std_m", 0.0, 10.0, 0.0);
+    spec.odometry_kalman = n->choice("estimator", {"none", "odometry_kalman"}, "none") == "odometry_kalman";
+    spec.odometry_std_mps = n->number("odometry_std_mps", 0.0, 5.0, spec.odometry_std_mps);
     n->finish();
   }
   spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);

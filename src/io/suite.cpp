@@ -251,11 +251,17 @@ void runSuite(const SuiteOptions& opt) {
      << "| σ | metric | thesis | ours | | ours, worst seed |\n|---|---|---|---|---|---|\n";
   const double t63[4][2] = {{0.093, 0.024}, {0.188, 0.047}, {0.277, 0.065}, {11.012, 2.81}};
   const char* sig[4] = {"0.1", "0.2", "0.3", "0.4"};
+  for (const char* prefix : {"", "kf_"}) {
+  if (std::string(prefix) == "kf_") {
+    md << "\nWith the odometry Kalman filter between the noisy positions and the controller (our "
+          "addition; the thesis feeds the noisy positions directly):\n\n"
+       << "| σ | metric | thesis | ours | | ours, worst seed |\n|---|---|---|---|---|---|\n";
+  }
   for (int i = 0; i < 4; ++i) {
     double dx = 0, dy = 0, dxw = 0, dyw = 0;
     int n = 0;
     for (int seed = 1; seed <= 5; ++seed) {
-      const Done* d = find(done, "noise", std::string("sigma_") + sig[i] + "_seed_" + std::to_string(seed),
+      const Done* d = find(done, "noise", std::string(prefix) + "sigma_" + sig[i] + "_seed_" + std::to_string(seed),
                            PlantKind::kFourWheel);
       if (!d) continue;
       dx += d->m.all.longitudinal_mean_m;
@@ -271,7 +277,12 @@ void runSuite(const SuiteOptions& opt) {
        << verdict(t63[i][0], dx, 5e-4) << " | " << fmt(dxw) << " m |\n";
     md << "| " << sig[i] << " m | Δy mean | " << fmt(t63[i][1], i == 3 ? 2 : 3) << " m | " << fmt(dy) << " m | "
        << verdict(t63[i][1], dy, i == 3 ? 5e-3 : 5e-4) << " | " << fmt(dyw) << " m |\n";
-    if (i == 2) targets.push_back({"noise σ = 0.3 m: lateral mean <= 0.065 m", fmt(dy, 4) + " m", dy <= 0.065});
+    if (i == 2) {
+      targets.push_back({std::string("noise σ = 0.3 m: lateral mean <= 0.065 m (") +
+                             (std::string(prefix).empty() ? "noisy positions, as the thesis" : "with the Kalman filter") + ")",
+                         fmt(dy, 4) + " m", dy <= 0.065});
+    }
+  }
   }
 
   md << "\n## Section 6.3 — other vehicles\n\n"
@@ -317,12 +328,17 @@ void runSuite(const SuiteOptions& opt) {
   // Global targets over every run.
   int violations = 0, failures = 0;
   double worst_speed = 0.0, worst_ay = 0.0, rtf_min = INFINITY;
-  std::string worst_speed_run, worst_ay_run;
+  std::string worst_speed_run, worst_ay_run, worst_speed_free_run;
+  double worst_speed_free = 0.0;
   for (const auto& d : done) {
     violations += d.m.safe_distance_violations;
     failures += d.m.qp_failures;
     const bool noisy = d.spec.position_noise_std_m > 0.0;
     const bool ay_off_offset = d.scenario == "offset_start" && !d.spec.controller.lateral_accel_limit;
+    if (!noisy && d.spec.vehicles.empty() && d.m.speed_error_max_mps > worst_speed_free) {
+      worst_speed_free = d.m.speed_error_max_mps;
+      worst_speed_free_run = d.spec.name;
+    }
     if (!noisy && d.m.speed_error_max_mps > worst_speed) {
       worst_speed = d.m.speed_error_max_mps;
       worst_speed_run = d.spec.name;
@@ -337,6 +353,9 @@ void runSuite(const SuiteOptions& opt) {
   targets.push_back({"zero QP failures (all runs)", std::to_string(failures), failures == 0});
   targets.push_back({"speed error <= 0.5 m/s in every run without noise",
                      fmt(worst_speed, 3) + " m/s (" + worst_speed_run + ")", worst_speed <= 0.5});
+  targets.push_back({"speed error <= 0.5 m/s in every run without noise and without other vehicles (a slower "
+                     "preceding vehicle holds the truck below its 10 m/s reference by design)",
+                     fmt(worst_speed_free, 3) + " m/s (" + worst_speed_free_run + ")", worst_speed_free <= 0.5});
   targets.push_back({"lateral acceleration <= 2 m/s² in every run without noise (offset runs with a_y off "
                      "excepted)",
                      fmt(worst_ay, 2) + " m/s² (" + worst_ay_run + ")", worst_ay <= 2.0});

@@ -172,6 +172,8 @@ void RunSpec::validate() const {
           "steering_actuator_rate_rad_s", ">= 0 rad/s (0: ideal actuator)");
   require(std::isfinite(position_noise_std_m) && position_noise_std_m >= 0.0 && position_noise_std_m <= 10.0,
           "position_noise_std_m", "[0, 10] m");
+  require(std::isfinite(odometry_std_mps) && odometry_std_mps >= 0.0 && odometry_std_mps <= 5.0,
+          "odometry_std_mps", "[0, 5] m/s");
   require(std::isfinite(initial_lateral_offset_m) && std::abs(initial_lateral_offset_m) <= 20.0,
           "initial_lateral_offset_m", "[-20, 20] m");
   for (const auto& v : vehicles) {
@@ -346,6 +348,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   Input u_prev = ref.u[0];
   double max_lat = 0.0, max_long = 0.0;
   const auto wall0 = std::chrono::steady_clock::now();
+  Eigen::Vector2d est_xy = Eigen::Vector2d::Zero(), v_prev = Eigen::Vector2d::Zero();
+  double est_var = 0.0;
   int kr = 0;  // reference clock: k, unless re-timed behind a preceding vehicle
   bool held_back = false;
   auto alongTrack = [&](const State& zz, int i) {
@@ -362,6 +366,31 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     if (spec.position_noise_std_m > 0.0) {
       z_meas[kX] += spec.position_noise_std_m * noise(rng);
       z_meas[kY] += spec.position_noise_std_m * noise(rng);
+    }
+    if (spec.odometry_kalman) {
+      // Scalar Kalman filter per axis: predict by odometry (trapezoid of the last two ground
+      // velocities, each measured with white noise), correct with the position measurement.
+      const double r_meas = std::max(spec.position_noise_std_m * spec.position_noise_std_m, 1e-12);
+      auto groundVelocity = [&](const State& zz) {
+        const double vx = zz[kVx] + spec.odometry_std_mps * noise(rng);
+        const double vy = zz[kVy] + spec.odometry_std_mps * noise(rng);
+        return Eigen::Vector2d(vx * std::cos(zz[kPsi]) - vy * std::sin(zz[kPsi]),
+                               vx * std::sin(zz[kPsi]) + vy * std::cos(zz[kPsi]));
+      };
+      const Eigen::Vector2d v_now = groundVelocity(z);
+      if (k == 0) {
+        est_xy = Eigen::Vector2d(z_meas[kX], z_meas[kY]);
+        est_var = r_meas;
+      } else {
+        est_xy += 0.5 * dt * (v_prev + v_now);
+        est_var += 0.5 * dt * dt * spec.odometry_std_mps * spec.odometry_std_mps + 1e-8;
+        const double gain = est_var / (est_var + r_meas);
+        est_xy += gain * (Eigen::Vector2d(z_meas[kX], z_meas[kY]) - est_xy);
+        est_var *= 1.0 - gain;
+      }
+      v_prev = v_now;
+      z_meas[kX] = est_xy.x();
+      z_meas[kY] = est_xy.y();
     }
     for (int v = 0; v < nveh; ++v) {
       const VehiclePose p = poseAt(spec.vehicles[v], t);

@@ -102,6 +102,12 @@ struct RunSpec {
   /// White Gaussian noise on the X and Y the controller sees [m]; 0 = exact state.
   double position_noise_std_m = 0.0;
   std::uint64_t seed = 1;  ///< seed of the noise
+  /// Position estimator between the noisy positions and the controller: none (the thesis: the
+  /// controller sees the noisy X, Y), or a Kalman filter that dead-reckons X, Y from odometry
+  /// (v_x, v_y with white noise of odometry_std_mps, and the heading) and corrects with the
+  /// noisy positions.
+  bool odometry_kalman = false;
+  double odometry_std_mps = 0.05;  ///< odometry speed noise per axis [m/s]
   /// Start this far to the left of the path (negative: right), perpendicular to it [m].
   double initial_lateral_offset_m = 0.0;
   /// Other vehicles: the controller predicts them at constant velocity, or (true) is told their
