@@ -11,7 +11,9 @@ road:
 speed:
   profile: road
   speed_limit_mps: 13.89
-  max_lateral_accel_mps2: 2.0
+  # 80 % of the GCDC limit (table 5.3), leaving the controller room to correct within 2 m/s^2,
+  # as the thesis kept its acceleration reference at 0.7 of the 1 m/s^2 limit (section 6.1).
+  max_lateral_accel_mps2: 1.6
   max_accel_mps2: 0.7
   max_decel_mps2: 0.7
   max_jerk_mps3: 0.5

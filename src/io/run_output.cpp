@@ -73,6 +73,7 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   j["real_time_factor"] = m.real_time_factor;
   nlohmann::ordered_json p;
   p["road"] = run.road_type;
+  if (!run.road_note.empty()) p["road_smoothing"] = run.road_note;
   p["duration_s"] = s.duration_s;
   p["horizon"] = c.horizon;
   p["dt_s"] = c.dt_s;

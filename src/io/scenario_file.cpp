@@ -239,7 +239,25 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   } else {
     reference::CsvRoadOptions o;
     o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, o.noise_std_m);
-    const reference::Road r = reference::loadRoad(resolveFile(road.string("file"), file), o);
+    // A drivable reference: map centre lines can bend more sharply than the truck can steer
+    // (kappa_max = tan(delta_max) / L). Unless told otherwise, the smoothing is increased in
+    // steps of 25 % until max |kappa| <= 0.9 kappa_max; the residual to the map is reported.
+    const double kappa_truck = std::tan(spec.controller.steer_max_rad) / base.vehicle.chassis.wheelbase();
+    const double kappa_cap = road.number("max_curvature_1pm", 0.0, 10.0, 0.9 * kappa_truck);
+    const std::string csv = resolveFile(road.string("file"), file);
+    reference::Road r = reference::loadRoad(csv, o);
+    auto maxCurvature = [](const reference::Path& p) {
+      double k = 0.0;
+      for (const auto& pt : p.sample(0.5)) k = std::max(k, std::abs(pt.curvature_1pm));
+      return k;
+    };
+    for (int i = 0; i < 30 && kappa_cap > 0.0 && maxCurvature(r.path) > kappa_cap; ++i) {
+      o.noise_std_m = std::max(o.noise_std_m, 0.01) * 1.25;
+      r = reference::loadRoad(csv, o);
+    }
+    base.road_note = "smoothing noise_std_m " + std::to_string(o.noise_std_m) + ", max |kappa| " +
+                     std::to_string(maxCurvature(r.path)) + " 1/m, residual rms to the map " +
+                     std::to_string(r.residual_rms_m) + " m";
     path = r.path;
     limit_s = r.point_s_m;
     limit_v = r.v_mps;

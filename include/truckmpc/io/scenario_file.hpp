@@ -22,6 +22,7 @@ struct ScenarioRun {
   std::string scenario;   ///< the file's `name`
   std::string variant;    ///< the variant's `name`, empty for a file without variants
   std::string road_type;  ///< straight, lane_change, turn or csv
+  std::string road_note;  ///< for csv roads: the smoothing used and its residual to the map
   vehicle::VehicleParams vehicle;
   reference::Trajectory trajectory;
   sim::RunSpec spec;      ///< spec.name = scenario[/variant]/plant
