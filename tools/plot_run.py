@@ -209,19 +209,21 @@ def plot_all(d, title, run_dir):
 
 
 def main(argv):
-    if len(argv) != 2:
-        print("usage: plot_run.py DIR", file=sys.stderr)
+    if len(argv) < 2:
+        print("usage: plot_run.py DIR [DIR ...]", file=sys.stderr)
         return 2
-    run_dir = argv[1]
-    try:
-        d = load_trace(os.path.join(run_dir, "trace.csv"))
-    except TraceError as e:
-        print(f"plot_run.py: error: {e}", file=sys.stderr)
-        return 1
-    plt.rcdefaults()  # ignore any user matplotlibrc: deterministic output
-    written = plot_all(d, run_title(run_dir), run_dir)
-    print("wrote " + ", ".join(os.path.join(run_dir, w) for w in written))
-    return 0
+    status = 0
+    for run_dir in argv[1:]:
+        try:
+            d = load_trace(os.path.join(run_dir, "trace.csv"))
+        except TraceError as e:
+            print(f"plot_run.py: error: {e}", file=sys.stderr)
+            status = 1
+            continue
+        plt.rcdefaults()  # ignore any user matplotlibrc: deterministic output
+        written = plot_all(d, run_title(run_dir), run_dir)
+        print("wrote " + ", ".join(os.path.join(run_dir, w) for w in written))
+    return status
 
 
 if __name__ == "__main__":

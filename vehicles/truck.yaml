@@ -29,6 +29,11 @@ tyre:
   c1: 1.2801
   c2: 23.99
   c3: 0.52
+  # ASSUMPTION, not in the thesis (its tyre force is instantaneous): lateral relaxation length
+  # sigma [m]. Typical range 0.5-1.0 m for truck tyres (Pacejka, "Tire and Vehicle Dynamics",
+  # ch. 7: sigma is of the order of the tyre radius and grows with load). 0.6 m = 1.2 x the 0.5 m
+  # wheel radius, at the short end of that range so the lag is not overstated. 0 = thesis.
+  relaxation_length_m: 0.6
 powertrain:
   gear_ratios: [11.38, 9.23, 7.17, 5.81, 4.62, 3.75, 3.03, 2.46, 1.91, 1.55, 1.23, 1.0]
   gear_efficiency: 1.0        # the thesis assumes 1 (section 2.3.1)

@@ -166,7 +166,9 @@ void writeRunOutputs(const std::string& dir, const ScenarioRun& run, const sim::
   writeFileAtomic(dir + "/summary.json", summaryJson(run, result));
 }
 
-bool plotRun(const std::string& dir, std::string& why) {
+bool plotRun(const std::string& dir, std::string& why) { return plotRuns({dir}, why); }
+
+bool plotRuns(const std::vector<std::string>& dirs, std::string& why) {
   const std::string python = "/usr/bin/python3";
   const std::string script = dataPath("tools/plot_run.py");
   if (!std::filesystem::exists(python)) {
@@ -177,9 +179,16 @@ bool plotRun(const std::string& dir, std::string& why) {
     why = "tools/plot_run.py not found";
     return false;
   }
-  const std::string cmd = python + " '" + script + "' '" + dir + "' > /dev/null";
+  // Two python processes (the machine has two cores), each drawing every other run.
+  std::string cmd = "status=0; ";
+  for (int part = 0; part < 2; ++part) {
+    std::string list;
+    for (std::size_t i = part; i < dirs.size(); i += 2) list += " '" + dirs[i] + "'";
+    if (!list.empty()) cmd += python + " '" + script + "'" + list + " > /dev/null & ";
+  }
+  cmd += "for job in $(jobs -p); do wait $job || status=1; done; exit $status";
   if (std::system(cmd.c_str()) != 0) {
-    why = "plot script failed: " + cmd;
+    why = "plot script failed: " + python + " " + script + " ...";
     return false;
   }
   return true;

@@ -81,6 +81,7 @@ void runSuite(const SuiteOptions& opt) {
     total += static_cast<int>(files.back().runs.size());
   }
   int count = 0;
+  std::vector<std::string> run_dirs;
   for (const auto& file : files) {
     for (const auto& run : file.runs) {
       const auto t0 = Clock::now();
@@ -88,8 +89,12 @@ void runSuite(const SuiteOptions& opt) {
       if (opt.write_runs) {
         const std::string dir = opt.out_dir + "/runs/" + run.spec.name;
         writeRunOutputs(dir, run, r);
-        std::string why;
-        if (opt.plots && !plotRun(dir, why)) say("plots skipped: " + why);
+        // Plots for one representative run of each family (drawing all 74 takes a minute).
+        const std::string& v = run.variant;
+        const bool representative = v.empty() || run.scenario == "real_road" ||
+                                    v == "w5_1.3m_ay_off" || v == "w5_1.3m_ay_on" ||
+                                    v == "sigma_0.3_seed_1" || v == "kf_sigma_0.3_seed_1";
+        if (representative) run_dirs.push_back(dir);
       }
       experiments.push_back(detail::summaryObject(run, r));
       done.push_back({run.scenario, run.variant, run.spec.plant, run.spec, r.metrics});
@@ -145,6 +150,11 @@ void runSuite(const SuiteOptions& opt) {
     say("timing H = " + std::to_string(H) + ": median " + fmt(s.median, 1) + " us");
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+  if (opt.plots && !run_dirs.empty()) {
+    say("drawing the plots of " + std::to_string(run_dirs.size()) + " runs ...");
+    std::string why;
+    if (!plotRuns(run_dirs, why)) say("plots skipped: " + why);
+  }
 
   // results.json
   Json results;

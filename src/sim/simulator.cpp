@@ -172,6 +172,8 @@ void RunSpec::validate() const {
           "steering_actuator_rate_rad_s", ">= 0 rad/s (0: ideal actuator)");
   require(std::isfinite(position_noise_std_m) && position_noise_std_m >= 0.0 && position_noise_std_m <= 10.0,
           "position_noise_std_m", "[0, 10] m");
+  require(std::isfinite(retime_threshold_m) && retime_threshold_m >= 0.0 && retime_threshold_m <= 100.0,
+          "retime_threshold_m", "[0, 100] m");
   require(std::isfinite(odometry_std_mps) && odometry_std_mps >= 0.0 && odometry_std_mps <= 5.0,
           "odometry_std_mps", "[0, 5] m/s");
   require(std::isfinite(initial_lateral_offset_m) && std::abs(initial_lateral_offset_m) <= 20.0,

@@ -49,6 +49,9 @@ FourWheelPlant::FourWheelPlant(const VehicleParams& params, const FourWheelOptio
   fz_front_ = weight * c.lr_m / (2.0 * L);
   fz_rear_ = weight * c.lf_m / (2.0 * L);
   const double share = params_.powertrain.brake_share_front;
+  // A tyre without a rising linear range (c1 c2 <= c3) slides from zero slip: no relaxation.
+  const double slope0 = burckhardtSlopeAtZero(params_.tyre);
+  inv_slope0_ = slope0 > 0.0 ? 1.0 / slope0 : 0.0;
   brake_share_ = {0.5 * share, 0.5 * share, 0.5 * (1.0 - share), 0.5 * (1.0 - share)};
   reset(State::Zero());
 }
@@ -63,7 +66,18 @@ double FourWheelPlant::corneringStiffnessRearNRad() const {
 void FourWheelPlant::reset(const State& z0) noexcept {
   z_ = z0;
   const double R = params_.wheel.radius_m;
-  for (int i = 0; i < kNumWheels; ++i) omega_[i] = (z_[kVx] - z_[kYawRate] * wy_[i]) / R;
+  const double eps = options_.slip_speed_eps_mps;
+  for (int i = 0; i < kNumWheels; ++i) {
+    omega_[i] = (z_[kVx] - z_[kYawRate] * wy_[i]) / R;
+    // Kinematic lateral slip at steering 0 with the wheel rolling (v_R = v_l), as in advance().
+    const double vl = z_[kVx] - z_[kYawRate] * wy_[i], vc = z_[kVy] + z_[kYawRate] * wx_[i];
+    const double vw = std::sqrt(vl * vl + vc * vc);
+    const double cos_a = vw > 1e-12 ? vl / vw : 1.0;
+    double den = std::abs(omega_[i] * R * cos_a);
+    den = den > vw ? den : vw;
+    den = den > eps ? den : eps;
+    sig_c_relaxed_[i] = -vc / den;
+  }
   const double w_drive = 0.5 * (omega_[kRearLeft] + omega_[kRearRight]);
   gear_ = powertrain_.matchingGear(w_drive);
   // Start the integral at the pedal that holds v_x, so a reset at speed is a steady state.
@@ -102,6 +116,7 @@ void FourWheelPlant::advance(double throttle, double brake, double delta_rad,
   const BurckhardtParams& tyre = params_.tyre;
   const double m = c.mass_kg, R = params_.wheel.radius_m, Iw = params_.wheel.inertia_kgm2;
   const double eps = options_.slip_speed_eps_mps;
+  const double relax_len = tyre.relaxation_length_m;
   if (delta_rad != delta_rad) delta_rad = 0.0;
   const double delta = clamp(delta_rad, -options_.max_steer_rad, options_.max_steer_rad);
   const double sd = std::sin(delta), cd = std::cos(delta);
@@ -146,7 +161,23 @@ void FourWheelPlant::advance(double throttle, double brake, double delta_rad,
     den = den > eps ? den : eps;
     const double inv_den = 1.0 / den;
     // Slip vector in the wheel frame (see combinedSlipForce): (v_R - v_l, -v_c) / den.
-    const double sig_l = (vr - vl) * inv_den, sig_c = -vc * inv_den;
+    const double sig_l = (vr - vl) * inv_den, sig_c_kin = -vc * inv_den;
+    // Lateral relaxation (Pacejka ch. 7): d(sig_c)/dt = (|v_w| / sigma) (sig_c_kin - sig_c),
+    // solved exactly over the step with sig_c_kin held, so stable for every speed and dt. |v_w|
+    // is floored at eps (as the slip denominator), so at rest the lag is sigma / eps, not frozen.
+    // The length shrinks with the local slope of mu at the kinematic slip (Pacejka ch. 7, the
+    // non-linear model: sigma = C_F,alpha(slip) / C_carcass), so a sliding tyre (beyond the
+    // friction peak) has no memory and its force always opposes the sliding velocity.
+    double sig_c = sig_c_kin;
+    if (relax_len > 0.0) {
+      const double s_kin = std::sqrt(sig_l * sig_l + sig_c_kin * sig_c_kin);
+      const double slope = burckhardtEvaluate(tyre, s_kin).dmu_ds * inv_slope0_;
+      const double len = slope > 0.0 ? relax_len * slope : 0.0;
+      const double v_relax = vw > eps ? vw : eps;
+      const double decay = len > 0.0 ? std::exp(-v_relax * dt_s / len) : 0.0;
+      sig_c = sig_c_kin + decay * (sig_c_relaxed_[i] - sig_c_kin);
+    }
+    sig_c_relaxed_[i] = sig_c;
     const double s = std::sqrt(sig_l * sig_l + sig_c * sig_c);
     const BurckhardtEval be = burckhardtEvaluate(tyre, s);
     const double fl = be.mu_over_s * sig_l * fz[i], fc = be.mu_over_s * sig_c * fz[i];
@@ -181,6 +212,8 @@ void FourWheelPlant::advance(double throttle, double brake, double delta_rad,
     d.slip_angle_rad = std::atan2(sin_a, cos_a);
     d.long_slip = (vr * cos_a - vw) * inv_den;
     d.lat_slip = vr * sin_a * inv_den;
+    d.lat_slip_kinematic = sig_c_kin;
+    d.lat_slip_relaxed = sig_c;
     d.resultant_slip = s;
     d.mu = be.mu;
     d.normal_force_n = fz[i];

@@ -48,6 +48,7 @@ VehicleParams loadVehicleFile(const std::string& path) {
     v.tyre.c1 = t.number("c1", -kInf, kInf);
     v.tyre.c2 = t.number("c2", -kInf, kInf);
     v.tyre.c3 = t.number("c3", -kInf, kInf);
+    v.tyre.relaxation_length_m = t.number("relaxation_length_m", -kInf, kInf);
     t.finish();
   }
   {

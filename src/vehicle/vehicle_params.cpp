@@ -51,6 +51,7 @@ void VehicleParams::validate() const {
   checkPositive("tyre.c1", tyre.c1, 3.0);
   checkPositive("tyre.c2", tyre.c2, 1e3);
   check("tyre.c3", tyre.c3, 0.0, 3.0);
+  check("tyre.relaxation_length_m", tyre.relaxation_length_m, 0.0, 5.0);
 
   const auto& p = powertrain;
   if (p.gear_ratios.empty() || p.gear_ratios.size() > 32) {

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "truckmpc/vehicle/bicycle_model.hpp"
 #include "truckmpc/vehicle/burckhardt.hpp"
@@ -349,6 +351,166 @@ TEST_F(FourWheel, LoadTransferShiftsLoadForwardUnderBrakingAndKeepsTheTotal) {
   EXPECT_GT(w[kFrontLeft].normal_force_n + w[kFrontRight].normal_force_n,
             2.0 * plant.staticLoadFrontN());
   EXPECT_GT(w[kFrontRight].normal_force_n, w[kFrontLeft].normal_force_n);  // left turn
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tyre lateral relaxation (tyre.relaxation_length_m; Pacejka, Tire and Vehicle Dynamics, ch. 7)
+
+namespace relax {
+struct Run {
+  State z;
+  std::array<double, kNumWheels> w;
+  double ay;
+};
+// A mixed run: cruise with steering, braking while steering, throttle while steering.
+Run mixedRun(const VehicleParams& p) {
+  FourWheelPlant plant(p);
+  State z = State::Zero();
+  z[kVx] = 12.0;
+  z[kVy] = 0.3;
+  z[kYawRate] = 0.1;
+  plant.reset(z);
+  for (int k = 0; k < 1500; ++k) plant.step(14.0, 0.03);
+  for (int k = 0; k < 300; ++k) plant.stepPedals(0.0, 0.6, -0.05, kDt);
+  for (int k = 0; k < 500; ++k) plant.stepPedals(0.5, 0.0, 0.08, kDt);
+  return {plant.state(), plant.wheelSpeeds(), plant.diagnostics().lateral_accel_mps2};
+}
+// Peak |a_y| across the heading after a steering step 0 -> delta at steady speed v.
+double stepPeakLateralAccel(VehicleParams p, double relax_len, double v, double delta) {
+  p.tyre.relaxation_length_m = relax_len;
+  FourWheelPlant plant(p);
+  State z = State::Zero();
+  z[kVx] = v;
+  plant.reset(z);
+  for (int k = 0; k < 2000; ++k) plant.step(v, 0.0);
+  double peak = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    plant.step(v, delta);
+    peak = std::max(peak, std::abs(plant.diagnostics().lateral_accel_mps2));
+  }
+  return peak;
+}
+}  // namespace relax
+
+TEST_F(FourWheel, ZeroRelaxationLengthIsThePreRelaxationPlant) {
+  // Golden values printed (%.17g) by the plant before relaxation was added, same run; locally
+  // they agree bit for bit, the tolerance only allows for other compilers' rounding.
+  params.tyre.relaxation_length_m = 0.0;
+  const relax::Run r = relax::mixedRun(params);
+  const double z_ref[6] = {26.765539843238329, 1.9915036323464896,  0.12619839872943472,
+                           10.795167962147106, 0.46159699543042509, 0.13869730025007659};
+  const double w_ref[4] = {21.475249524726994, 21.819431425957763, 21.597975153159833,
+                           21.946089371829515};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(r.z[i], z_ref[i], 1e-11 * (1.0 + std::abs(z_ref[i])));
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(r.w[i], w_ref[i], 1e-11 * w_ref[i]);
+  EXPECT_NEAR(r.ay, 1.5221633368085732, 1e-9);
+  // A vanishing length (decay factor exp(-v dt / 1e-9 m) = 0) is the same plant exactly.
+  params.tyre.relaxation_length_m = 1e-9;
+  const relax::Run q = relax::mixedRun(params);
+  EXPECT_EQ(q.z, r.z);
+  EXPECT_EQ(q.w, r.w);
+  EXPECT_EQ(q.ay, r.ay);
+}
+
+TEST_F(FourWheel, RelaxedSlipFollowsAStepAsOneMinusExpVtOverSigma) {
+  // Isolate the tyre: a tyre with 1/3000 of the grip slope (mu = 0.1 (1 - exp(-0.1 s)), linear
+  // within 0.1 % here) on a truck coasting without drag, rolling or engine friction, so within
+  // the test window the chassis does not react and the front kinematic slip is a clean step to
+  // sin(delta) (v_c = -v sin(delta), D = v). Closed form: sigma(t) = sin(delta) (1 - e^{-v t/L}).
+  params.tyre = {0.1, 0.1, 0.0, 0.0};
+  params.chassis.drag_coefficient = 0.0;
+  params.chassis.rolling_resistance_coeff = 0.0;
+  params.powertrain.engine_friction_const_nm = 0.0;
+  params.powertrain.engine_friction_slope_nm_s_rad = 0.0;
+  for (const auto& [v, len] : {std::pair{10.0, 0.6}, std::pair{20.0, 1.0}}) {
+    params.tyre.relaxation_length_m = len;
+    FourWheelPlant plant(params);
+    plant.reset(at(v));
+    const double delta = 0.02, tau = len / v, sig_inf = std::sin(delta);
+    EXPECT_EQ(plant.relaxedLateralSlips()[kFrontLeft], 0.0);  // reset: steady state, straight
+    const int n = static_cast<int>(10.0 * tau / kDt);
+    std::vector<double> force(n + 1, 0.0);
+    for (int k = 1; k <= n; ++k) {
+      plant.stepPedals(0.0, 0.0, delta, kDt);
+      const auto& d = plant.diagnostics().wheels[kFrontLeft];
+      EXPECT_NEAR(d.lat_slip_relaxed, sig_inf * (1.0 - std::exp(-v * k * kDt / len)),
+                  5e-3 * sig_inf)  // residual chassis drift, < 0.5 %
+          << "v=" << v << " k=" << k;
+      EXPECT_EQ(d.lat_slip_relaxed, plant.relaxedLateralSlips()[kFrontLeft]);
+      force[k] = d.lateral_force_n;
+    }
+    // Time to 63.2 % of the settled lateral force, linearly interpolated between steps.
+    const double target = (1.0 - std::exp(-1.0)) * force[n];
+    int k = 1;
+    while (force[k] < target) ++k;
+    const double t63 = (k - 1 + (target - force[k - 1]) / (force[k] - force[k - 1])) * kDt;
+    EXPECT_NEAR(t63 / tau, 1.0, 0.02) << "v=" << v << " t63=" << t63 << " tau=" << tau;
+  }
+}
+
+TEST_F(FourWheel, SteadyCorneringIsUnchangedByRelaxation) {
+  // In steady state the relaxed slip equals the kinematic slip, so every relaxation length gives
+  // the same cornering (the bicycle agreement above runs with the file's 0.6 m).
+  const double v = 10.0, delta = 0.01;
+  State ref;
+  for (double len : {0.0, 0.6, 2.0}) {
+    params.tyre.relaxation_length_m = len;
+    FourWheelPlant plant(params);
+    plant.reset(at(v));
+    for (int k = 0; k < 30000; ++k) plant.step(v, delta);
+    if (len == 0.0) ref = plant.state();
+    EXPECT_NEAR(plant.state()[kYawRate] / ref[kYawRate], 1.0, 1e-6) << len;
+    EXPECT_NEAR(plant.state()[kVy] / ref[kVy], 1.0, 1e-6) << len;
+    EXPECT_NEAR(plant.state()[kVx] / ref[kVx], 1.0, 1e-6) << len;
+    for (const auto& d : plant.diagnostics().wheels) {
+      EXPECT_NEAR(d.lat_slip_relaxed, d.lat_slip_kinematic, 1e-9) << len;
+    }
+  }
+}
+
+TEST_F(FourWheel, RelaxationCutsTheSteeringStepLateralAccelerationSpike) {
+  // 0.02 rad steering step at 10 m/s (steady state a_y = v^2 delta / L ~ 0.32 m/s^2): the
+  // instantaneous tyre gives a 2.83 m/s^2 spike at the first step; with 0.6 m relaxation the
+  // force builds over ~60 ms and the peak (1.71 m/s^2 at ~50 ms, the lightly damped response of
+  // the very stiff Burckhardt tyres) is 40 % lower.
+  const double instant = relax::stepPeakLateralAccel(params, 0.0, 10.0, 0.02);
+  const double relaxed = relax::stepPeakLateralAccel(params, 0.6, 10.0, 0.02);
+  const double longer = relax::stepPeakLateralAccel(params, 1.0, 10.0, 0.02);
+  EXPECT_GT(instant, 2.5);
+  EXPECT_LT(relaxed, 0.65 * instant);
+  EXPECT_LT(longer, relaxed);
+}
+
+TEST_F(FourWheel, RelaxationFromStandstillStaysFinite) {
+  params.tyre.relaxation_length_m = 0.6;
+  FourWheelPlant plant(params);
+  plant.reset(at(0.0));
+  for (int k = 0; k < 5000; ++k) plant.step(0.0, 0.3);  // steering at rest: nothing moves
+  EXPECT_EQ(plant.state(), State::Zero());
+  for (int k = 0; k < 20000; ++k) {  // pull away at full steering lock, then brake
+    if (k < 15000) {
+      plant.step(1e9, 0.7);
+    } else {
+      plant.stepPedals(0.0, 1.0, -0.7, kDt);
+    }
+    ASSERT_TRUE(finite(plant)) << k;
+    for (double s : plant.relaxedLateralSlips()) ASSERT_TRUE(std::isfinite(s)) << k;
+  }
+  EXPECT_LT(std::abs(plant.state()[kVx]), 1e-3);
+}
+
+TEST(VehicleParamsRelaxation, OutOfRangeIsRejectedByName) {
+  VehicleParams p = loadDefaultTruck();
+  EXPECT_DOUBLE_EQ(p.tyre.relaxation_length_m, 0.6);
+  for (double bad : {-0.1, 5.1, std::nan("")}) {
+    p.tyre.relaxation_length_m = bad;
+    try {
+      p.validate();
+      FAIL() << "no exception for " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("tyre.relaxation_length_m"), std::string::npos);
+    }
+  }
 }
 
 TEST(FourWheelOptions, InvalidOptionIsRejectedByName) {

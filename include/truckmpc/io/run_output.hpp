@@ -7,6 +7,7 @@
 /// and renamed, so a failure never leaves a half-written file.
 
 #include <string>
+#include <vector>
 
 #include "truckmpc/io/scenario_file.hpp"
 #include "truckmpc/sim/simulator.hpp"
@@ -28,5 +29,7 @@ void writeRunOutputs(const std::string& dir, const ScenarioRun& run, const sim::
 /// Draws DIR/*.png from DIR/trace.csv with tools/plot_run.py and the system python3 (which
 /// owns Debian's matplotlib). Returns false, with the reason in `why`, when it could not.
 bool plotRun(const std::string& dir, std::string& why);
+/// The same for many runs in one python process (the suite).
+bool plotRuns(const std::vector<std::string>& dirs, std::string& why);
 
 }  // namespace truckmpc::io

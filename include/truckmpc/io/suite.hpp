@@ -14,7 +14,7 @@ namespace truckmpc::io {
 struct SuiteOptions {
   std::string scenarios_dir;  ///< folder holding the shipped scenarios/*.yaml
   std::string out_dir;        ///< where results.json, report.md and runs/ go
-  bool plots = true;          ///< draw the plots of every run (runs/<name>/*.png)
+  bool plots = true;          ///< draw the plots of one run per family (runs/<name>/*.png)
   bool write_runs = true;     ///< write runs/<name>/summary.json and trace.csv
   /// Progress: called with one line per finished run.
   std::function<void(const std::string&)> progress;

@@ -49,12 +49,18 @@ struct FourWheelOptions {
 
 /// Per-wheel quantities of the last step (evaluated at the start of the step).
 struct WheelDiagnostics {
-  double speed_rad_s = 0.0;           ///< omega_w at the start of the step [rad/s]
-  double ground_speed_mps = 0.0;      ///< |v_w|, speed of the wheel's ground point [m/s]
-  double slip_angle_rad = 0.0;        ///< alpha: wheel heading minus direction of v_w [rad]
-  double long_slip = 0.0;             ///< s_L (eq. 2.24, regularised) [-]
-  double lat_slip = 0.0;              ///< s_s (section 2.3.3, regularised) [-]
-  double resultant_slip = 0.0;        ///< s_Res (eq. 2.28) [-]
+  double speed_rad_s = 0.0;       ///< omega_w at the start of the step [rad/s]
+  double ground_speed_mps = 0.0;  ///< |v_w|, speed of the wheel's ground point [m/s]
+  double slip_angle_rad = 0.0;    ///< alpha: wheel heading minus direction of v_w [rad]
+  double long_slip = 0.0;         ///< s_L (eq. 2.24, regularised) [-]
+  double lat_slip = 0.0;          ///< s_s (section 2.3.3, regularised) [-]
+  /// Kinematic lateral slip sigma_c,kin = -v_c / D: lateral component of the wheel-frame slip
+  /// vector from this step's kinematics (what the force would use without relaxation) [-].
+  double lat_slip_kinematic = 0.0;
+  /// Relaxed lateral slip sigma_c after this step's update, used for the force; equals
+  /// lat_slip_kinematic when tyre.relaxation_length_m = 0 [-].
+  double lat_slip_relaxed = 0.0;
+  double resultant_slip = 0.0;        ///< s_Res (eq. 2.28) of the slip used for the force [-]
   double mu = 0.0;                    ///< Burckhardt friction coefficient (eq. 2.29) [-]
   double normal_force_n = 0.0;        ///< F_z (eq. 2.23, plus load transfer if enabled) [N]
   double longitudinal_force_n = 0.0;  ///< F_l in the wheel frame (eq. 2.22a) [N]
@@ -88,16 +94,17 @@ struct FourWheelDiagnostics {
 };
 
 /// The four-wheel plant. Owns its state: z = [X, Y, psi, v_x, v_y, yaw_rate], four wheel
-/// speeds, the gear and the cruise controller's integral. step() never allocates and never
-/// produces NaN or inf for finite inputs.
+/// speeds, four relaxed lateral tyre slips (tyre.relaxation_length_m > 0), the gear and the cruise
+/// controller's integral. step() never allocates and never produces NaN or inf for finite inputs.
 class FourWheelPlant {
  public:
   /// Validates params and options; throws std::invalid_argument naming the field.
   explicit FourWheelPlant(const VehicleParams& params, const FourWheelOptions& options = {});
 
   /// Restarts at chassis state z0 [SI, see types.hpp] with every wheel rolling without slip,
-  /// steering 0, the gear a truck accelerating to v_x would be in (Powertrain::matchingGear), and
-  /// the cruise integral at the pedal that holds v_x against air drag and rolling resistance.
+  /// steering 0, each relaxed lateral slip at its kinematic value (the steady state), the gear a
+  /// truck accelerating to v_x would be in (Powertrain::matchingGear), and the cruise integral at
+  /// the pedal that holds v_x against air drag and rolling resistance.
   void reset(const State& z0) noexcept;
 
   /// One step of options().dt_s under the cruise controller: v_ref_mps is the speed reference
@@ -113,6 +120,8 @@ class FourWheelPlant {
   const State& state() const { return z_; }
   /// Wheel speeds omega_w, indexed by WheelIndex [rad/s].
   const std::array<double, kNumWheels>& wheelSpeeds() const { return omega_; }
+  /// Relaxed lateral slips sigma_c (tyre relaxation state), indexed by WheelIndex [-].
+  const std::array<double, kNumWheels>& relaxedLateralSlips() const { return sig_c_relaxed_; }
   /// Current gear [1..numGears].
   int gear() const { return gear_; }
   /// The cruise controller (its integral is plant state).
@@ -146,12 +155,14 @@ class FourWheelPlant {
   // Wheel positions in the body frame relative to the CoG [m].
   std::array<double, kNumWheels> wx_{}, wy_{};
   double fz_front_ = 0.0, fz_rear_ = 0.0;         // static loads per wheel [N]
+  double inv_slope0_ = 0.0;                       // 1 / (c1 c2 - c3) [-]
   std::array<double, kNumWheels> brake_share_{};  // share of T_B per wheel [-]
   // Tyre-force specific forces of the previous step, for the optional load transfer [m/s^2].
   double load_ax_mps2_ = 0.0, load_ay_mps2_ = 0.0;
 
   State z_ = State::Zero();
   std::array<double, kNumWheels> omega_{};
+  std::array<double, kNumWheels> sig_c_relaxed_{};  // relaxed lateral slip per wheel [-]
   int gear_ = 1;
   double time_s_ = 0.0;
   FourWheelDiagnostics diag_;

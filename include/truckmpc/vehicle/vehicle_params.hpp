@@ -42,6 +42,10 @@ struct BurckhardtParams {
   double c1 = 0.0;  ///< [-]
   double c2 = 0.0;  ///< [-]
   double c3 = 0.0;  ///< [-]
+  /// Lateral relaxation length sigma: the lateral slip follows the kinematic slip with the
+  /// first-order lag d(sigma_c)/dt = (|v_w| / sigma) (sigma_c,kin - sigma_c) (Pacejka, "Tire and
+  /// Vehicle Dynamics", ch. 7); 0 = instantaneous force (the thesis) [m].
+  double relaxation_length_m = 0.0;
 };
 
 /// Engine, gearbox, final drive and brakes (thesis section 2.3.1).

@@ -1,0 +1,289 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// The command line's contract: exit code 0 and the output files on success; on bad input a
+// non-zero exit code, one line on stderr naming the problem, and no output written.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("truckmpc_cli_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+             std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = path_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  static inline std::atomic<int> counter_{0};
+  fs::path path_;
+};
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+  int errLines() const { return static_cast<int>(std::count(err.begin(), err.end(), '\n')); }
+};
+
+// Runs `truckmpc <args>` with stdout and stderr captured in files of `dir`.
+Outcome cli(const TempDir& dir, const std::string& args) {
+  const std::string out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd =
+      std::string("'") + TRUCKMPC_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const int status = std::system(cmd.c_str());
+  Outcome o;
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.out = readFile(out);
+  o.err = readFile(err);
+  return o;
+}
+
+std::string q(const std::string& s) {
+  return "'" + s + "'";
+}
+
+const std::string kScenarios = std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios/";
+
+// A short run (0.5 s = 10 control steps) on the bicycle plant.
+const char* const kShort = R"(name: short
+plants: [bicycle]
+duration_s: 0.5
+road:
+  type: straight
+  length_m: 100
+speed:
+  profile: constant
+  speed_mps: 10
+)";
+
+// Every summary.json file under `dir`.
+int countSummaries(const std::string& dir) {
+  if (!fs::exists(dir)) return 0;
+  int n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    n += e.path().filename() == "summary.json";
+  return n;
+}
+
+TEST(Cli, RunWritesSummaryAndTrace) {
+  TempDir dir;
+  const std::string out = dir / "out";
+  const Outcome o = cli(dir, "run " + q(kScenarios + "straight.yaml") + " --plant bicycle --out " +
+                                 q(out) + " --no-plots");
+  ASSERT_EQ(o.code, 0) << o.err;
+  ASSERT_TRUE(fs::exists(out + "/summary.json"));
+  ASSERT_TRUE(fs::exists(out + "/trace.csv"));
+  const nlohmann::json j = nlohmann::json::parse(readFile(out + "/summary.json"));
+  for (const char* k : {"lateral_error_mean_m",
+                        "lateral_error_max_m",
+                        "longitudinal_error_mean_m",
+                        "longitudinal_error_max_m",
+                        "manoeuvre",
+                        "speed_error_max_mps",
+                        "max_lateral_accel_mps2",
+                        "max_abs_long_accel_mps2",
+                        "max_jerk_mps3",
+                        "min_gap_m",
+                        "min_gap_margin_m",
+                        "safe_distance_violations",
+                        "time_to_trajectory_s",
+                        "qp_failures",
+                        "fallback_steps",
+                        "solve_time_us",
+                        "sim_wall_time_s",
+                        "scenario",
+                        "plant",
+                        "seed",
+                        "parameters"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  for (const char* k : {"mean", "median", "p99", "max"})
+    EXPECT_TRUE(j["solve_time_us"].contains(k)) << k;
+  EXPECT_EQ(j["scenario"], "straight");
+  EXPECT_EQ(j["plant"], "bicycle");
+  EXPECT_EQ(j["qp_failures"], 0);
+  EXPECT_LE(j["lateral_error_max_m"].get<double>(), 1e-3);  // table 6.1 target on a straight road
+  // 30 s at 50 ms: a header and 600 rows, each with as many fields as the header.
+  const std::string csv = readFile(out + "/trace.csv");
+  std::istringstream lines(csv);
+  std::string header, line;
+  std::getline(lines, header);
+  const auto fields = std::count(header.begin(), header.end(), ',');
+  int rows = 0, bad = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    bad += std::count(line.begin(), line.end(), ',') != fields;
+  }
+  EXPECT_EQ(rows, 600);
+  EXPECT_EQ(bad, 0);
+  EXPECT_NE(header.find("lateral_error_m"), std::string::npos);
+  EXPECT_EQ(header.rfind("t_s", 0), 0u);
+}
+
+TEST(Cli, MissingScenarioFile) {
+  TempDir dir;
+  const std::string out = dir / "out";
+  const Outcome o =
+      cli(dir, "run " + q(dir / "no_such_scenario.yaml") + " --out " + q(out) + " --no-plots");
+  EXPECT_NE(o.code, 0);
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("no_such_scenario.yaml"), std::string::npos) << o.err;
+  EXPECT_EQ(o.err.rfind("truckmpc run: error:", 0), 0u) << o.err;
+  EXPECT_EQ(countSummaries(out), 0);
+}
+
+TEST(Cli, BadScenarioField) {
+  TempDir dir;
+  std::string text = kShort;
+  text.replace(text.find("duration_s: 0.5"), 15, "duration_s: ten");
+  const std::string file = dir.write("bad.yaml", text);
+  const std::string out = dir / "out";
+  const Outcome o = cli(dir, "run " + q(file) + " --out " + q(out) + " --no-plots");
+  EXPECT_NE(o.code, 0);
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("duration_s"), std::string::npos) << o.err;
+  EXPECT_EQ(countSummaries(out), 0);
+}
+
+TEST(Cli, UnknownNestedKey) {
+  TempDir dir;
+  std::string text = kShort;
+  text.replace(text.find("  length_m: 100"), 15, "  lenght_m: 100");
+  const std::string file = dir.write("bad.yaml", text);
+  const Outcome o = cli(dir, "run " + q(file) + " --out " + q(dir / "out") + " --no-plots");
+  EXPECT_NE(o.code, 0);
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("road.l"), std::string::npos)
+      << o.err;  // road.length_m missing or road.lenght_m unknown
+}
+
+TEST(Cli, MissingVariant) {
+  TempDir dir;
+  const Outcome o =
+      cli(dir, "run " + q(kScenarios + "noise.yaml") + " --variant sigma_9_seed_9 --out " +
+                   q(dir / "out") + " --no-plots");
+  EXPECT_NE(o.code, 0);
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("sigma_9_seed_9"), std::string::npos) << o.err;
+  EXPECT_EQ(countSummaries(dir / "out"), 0);
+}
+
+TEST(Cli, UnknownPlant) {
+  TempDir dir;
+  const std::string file = dir.write("short.yaml", kShort);
+  const Outcome o =
+      cli(dir, "run " + q(file) + " --plant truck --out " + q(dir / "out") + " --no-plots");
+  EXPECT_NE(o.code, 0);
+  EXPECT_FALSE(o.err.empty());
+  EXPECT_EQ(countSummaries(dir / "out"), 0);
+}
+
+TEST(Cli, HorizonZero) {
+  TempDir dir;
+  const std::string file = dir.write("short.yaml", kShort);
+  const Outcome o =
+      cli(dir, "run " + q(file) + " --horizon 0 --out " + q(dir / "out") + " --no-plots");
+  EXPECT_NE(o.code, 0);
+  EXPECT_FALSE(o.err.empty());
+  EXPECT_EQ(countSummaries(dir / "out"), 0);
+}
+
+TEST(Cli, NoCommandIsAnError) {
+  TempDir dir;
+  EXPECT_NE(cli(dir, "").code, 0);
+  EXPECT_NE(cli(dir, "no-such-command").code, 0);
+}
+
+TEST(Cli, MalformedQpsFileNamesTheLine) {
+  TempDir dir;
+  // Line 4 is a ROWS line with three fields.
+  const std::string file =
+      dir.write("bad.QPS", "NAME bad\nROWS\n N obj\n L c1 extra\nCOLUMNS\nENDATA\n");
+  const Outcome o = cli(dir, "qp " + q(file));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("bad.QPS:4"), std::string::npos) << o.err;
+  EXPECT_EQ(o.err.rfind("truckmpc qp: error:", 0), 0u) << o.err;
+}
+
+TEST(Cli, MissingQpsFile) {
+  TempDir dir;
+  const Outcome o = cli(dir, "qp " + q(dir / "none.QPS"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("none.QPS"), std::string::npos) << o.err;
+}
+
+TEST(Cli, HelpExitsZero) {
+  TempDir dir;
+  for (const char* c :
+       {"--help", "run --help", "suite --help", "qp --help", "references --help", "demo --help"}) {
+    const Outcome o = cli(dir, c);
+    EXPECT_EQ(o.code, 0) << c << ": " << o.err;
+    EXPECT_FALSE(o.out.empty()) << c;
+  }
+  const Outcome run = cli(dir, "run --help");
+  for (const char* opt : {"--plant", "--horizon", "--seed", "--out", "--dump-qp"}) {
+    EXPECT_NE(run.out.find(opt), std::string::npos) << opt;
+  }
+}
+
+TEST(Cli, DumpQpWritesQpsFilesThatSolve) {
+  TempDir dir;
+  const std::string file = dir.write("short.yaml", kShort);
+  const std::string qdir = dir / "qp";
+  const Outcome o = cli(
+      dir, "run " + q(file) + " --out " + q(dir / "out") + " --dump-qp " + q(qdir) + " --no-plots");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(fs::exists(dir / "out/summary.json"));
+  // One file per control step: 0.5 s / 50 ms = 10.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(qdir)) files += e.path().extension() == ".QPS";
+  EXPECT_EQ(files, 10);
+  ASSERT_TRUE(fs::exists(qdir + "/step_0000.QPS"));
+  EXPECT_TRUE(fs::exists(qdir + "/step_0009.QPS"));
+  EXPECT_FALSE(fs::exists(qdir + "/step_0010.QPS"));
+  const Outcome s = cli(dir, "qp " + q(qdir + "/step_0000.QPS") + " --repeat 3");
+  ASSERT_EQ(s.code, 0) << s.err;
+  const nlohmann::json j = nlohmann::json::parse(s.out);
+  EXPECT_EQ(j["status"], "solved");
+  EXPECT_GT(j["n"].get<int>(), 0);
+  EXPECT_TRUE(j["objective"].is_number());
+}
+
+}  // namespace

@@ -1,0 +1,427 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+// Scenario files: every shipped scenario loads into the runs the issue asks for; a bad file is
+// rejected with std::invalid_argument naming the field; summary.json is deterministic.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "truckmpc/io/run_output.hpp"
+#include "truckmpc/io/scenario_file.hpp"
+
+namespace truckmpc::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+// A temporary folder unique to the running test (tests run in parallel), removed at the end.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("truckmpc_scenario_" + std::string(info->test_suite_name()) + "_" + info->name() +
+             "_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = path_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  static inline std::atomic<int> counter_{0};
+  fs::path path_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The shipped scenarios.
+
+TEST(ShippedScenarios, EveryFileLoadsWithTheExpectedRuns) {
+  // noise: the 20 runs of table 6.3 plus optional estimator variants, counted below.
+  const std::map<std::string, std::size_t> expected = {
+      {"straight", 2},
+      {"lane_change", 2},
+      {"turn", 2},
+      {"follow_slower", 2},
+      {"lane_change_into_traffic", 2},
+      {"offset_start", 18},
+      {"real_road", 6},
+  };
+  std::set<std::string> on_disk;
+  for (const auto& e : fs::directory_iterator(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios")) {
+    if (e.path().extension() == ".yaml") on_disk.insert(e.path().stem().string());
+  }
+  for (const auto& [name, runs] : expected) {
+    EXPECT_TRUE(on_disk.count(name)) << "scenarios/" << name << ".yaml is not shipped";
+  }
+  for (const auto& name : on_disk) {
+    SCOPED_TRACE(name);
+    ScenarioFile f;
+    ASSERT_NO_THROW(f = loadScenarioFile(scenarioPath(name)));
+    EXPECT_EQ(f.name, name);
+    ASSERT_FALSE(f.runs.empty());
+    if (expected.count(name)) {
+      EXPECT_EQ(f.runs.size(), expected.at(name));
+    }
+    std::set<std::string> names;
+    for (const auto& r : f.runs) {
+      EXPECT_TRUE(names.insert(r.spec.name).second) << "duplicate run name " << r.spec.name;
+      EXPECT_NO_THROW(r.spec.validate()) << r.spec.name;
+      // The reference covers the run plus one horizon (what sim::run requires).
+      const int steps =
+          static_cast<int>(std::floor(r.spec.duration_s / r.spec.controller.dt_s + 1e-9));
+      EXPECT_GE(r.trajectory.size(), steps + r.spec.controller.horizon + 1) << r.spec.name;
+      EXPECT_GT(r.spec.duration_s, 0.0);
+    }
+  }
+}
+
+TEST(ShippedScenarios, ContentsMatchTheExperiments) {
+  {
+    const auto f = loadScenarioFile(scenarioPath("straight"));
+    std::set<sim::PlantKind> plants;
+    for (const auto& r : f.runs) {
+      plants.insert(r.spec.plant);
+      EXPECT_EQ(r.road_type, "straight");
+    }
+    EXPECT_EQ(plants,
+              (std::set<sim::PlantKind>{sim::PlantKind::kBicycle, sim::PlantKind::kFourWheel}));
+  }
+  {
+    const auto f = loadScenarioFile(scenarioPath("follow_slower"));
+    for (const auto& r : f.runs) {
+      ASSERT_EQ(r.spec.vehicles.size(), 1u);
+      EXPECT_DOUBLE_EQ(r.spec.vehicles[0].speed_mps, 9.0);
+      EXPECT_DOUBLE_EQ(r.spec.vehicles[0].x_m, 40.0);
+      EXPECT_NEAR(r.trajectory.z[0][kVx], 10.0, 1e-12);
+    }
+  }
+  {
+    const auto f = loadScenarioFile(scenarioPath("lane_change_into_traffic"));
+    for (const auto& r : f.runs) {
+      ASSERT_EQ(r.spec.vehicles.size(), 1u);
+      ASSERT_EQ(r.spec.vehicles[0].speed_changes.size(), 1u);
+      EXPECT_DOUBLE_EQ(r.spec.vehicles[0].speed_changes[0].speed_mps, 9.0);
+      EXPECT_EQ(r.road_type, "lane_change");
+      EXPECT_GE(r.trajectory.manoeuvre_begin, 0);
+    }
+  }
+  {
+    const auto f = loadScenarioFile(scenarioPath("offset_start"));
+    std::map<double, int> offsets;
+    for (const auto& r : f.runs) ++offsets[r.spec.initial_lateral_offset_m];
+    EXPECT_EQ(offsets,
+              (std::map<double, int>{{1.0, 6}, {1.2, 6}, {1.3, 6}}));  // 3 weight sets x a_y on/off
+  }
+  {
+    // Table 6.3: sigma 0.1 ... 0.4, five seeds each, the controller seeing the noisy positions.
+    const auto f = loadScenarioFile(scenarioPath("noise"));
+    std::set<std::pair<double, std::uint64_t>> combos;
+    int thesis_runs = 0;
+    for (const auto& r : f.runs) {
+      if (r.spec.odometry_kalman) continue;
+      ++thesis_runs;
+      combos.insert({r.spec.position_noise_std_m, r.spec.seed});
+    }
+    EXPECT_EQ(thesis_runs, 20);
+    EXPECT_EQ(combos.size(), 20u);  // all distinct
+    std::set<double> sigmas;
+    for (const auto& c : combos) sigmas.insert(c.first);
+    EXPECT_EQ(sigmas, (std::set<double>{0.1, 0.2, 0.3, 0.4}));
+  }
+  {
+    const auto f = loadScenarioFile(scenarioPath("real_road"));
+    std::set<std::string> variants;
+    for (const auto& r : f.runs) {
+      variants.insert(r.variant);
+      EXPECT_EQ(r.road_type, "csv");
+    }
+    EXPECT_EQ(variants.size(), 3u);
+  }
+}
+
+TEST(ScenarioOverrides, PlantHorizonSeedAndVariant) {
+  ScenarioOverrides ov;
+  ov.plants = {sim::PlantKind::kBicycle};
+  ov.horizon = 10;
+  ov.seed = 42;
+  ov.variant = "sigma_0.3_seed_2";
+  const auto f = loadScenarioFile(scenarioPath("noise"), ov);
+  ASSERT_EQ(f.runs.size(), 1u);
+  const auto& r = f.runs[0];
+  EXPECT_EQ(r.variant, "sigma_0.3_seed_2");
+  EXPECT_EQ(r.spec.plant, sim::PlantKind::kBicycle);
+  EXPECT_EQ(r.spec.controller.horizon, 10);
+  EXPECT_EQ(r.spec.seed, 42u);
+  EXPECT_DOUBLE_EQ(r.spec.position_noise_std_m, 0.3);
+  const int steps = static_cast<int>(std::floor(r.spec.duration_s / r.spec.controller.dt_s + 1e-9));
+  EXPECT_GE(r.trajectory.size(), steps + 10 + 1);
+}
+
+TEST(ScenarioOverrides, NoOverrideKeepsTheFilesValues) {
+  ScenarioOverrides ov;
+  ov.variant = "sigma_0.2_seed_4";
+  const auto f = loadScenarioFile(scenarioPath("noise"), ov);
+  ASSERT_EQ(f.runs.size(), 1u);
+  EXPECT_EQ(f.runs[0].spec.seed, 4u);
+  EXPECT_EQ(f.runs[0].spec.plant, sim::PlantKind::kFourWheel);
+  EXPECT_EQ(f.runs[0].spec.controller.horizon, mpc::MpcSettings{}.horizon);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad files: std::invalid_argument naming the field.
+
+const char* const kGood = R"(name: tmp
+plants: [bicycle]
+duration_s: 1
+road:
+  type: straight
+  length_m: 100
+speed:
+  profile: constant
+  speed_mps: 10
+)";
+
+// Replaces the first occurrence of `from` in the good file by `to`.
+std::string edit(const std::string& from, const std::string& to) {
+  std::string s = kGood;
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+// Loads `text` and expects std::invalid_argument whose message contains every one of `needles`.
+void expectRejected(const std::string& text, const std::vector<std::string>& needles,
+                    const ScenarioOverrides& ov = {}) {
+  TempDir dir;
+  const std::string file = dir.write("bad.yaml", text);
+  try {
+    loadScenarioFile(file, ov);
+    ADD_FAILURE() << "accepted:\n" << text;
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    for (const auto& n : needles)
+      EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
+}
+
+TEST(BadScenario, TheGoodBaseLoads) {
+  TempDir dir;
+  const auto f = loadScenarioFile(dir.write("good.yaml", kGood));
+  ASSERT_EQ(f.runs.size(), 1u);
+  EXPECT_EQ(f.runs[0].spec.plant, sim::PlantKind::kBicycle);
+  EXPECT_DOUBLE_EQ(f.runs[0].spec.duration_s, 1.0);
+}
+
+TEST(BadScenario, UnknownTopLevelKey) {
+  expectRejected(std::string(kGood) + "colour: red\n", {"colour"});
+}
+
+TEST(BadScenario, UnknownNestedKey) {
+  expectRejected(edit("  length_m: 100\n", "  length_m: 100\n  lenght_m: 100\n"),
+                 {"road.lenght_m"});
+}
+
+TEST(BadScenario, UnknownKeyInAVehicle) {
+  expectRejected(std::string(kGood) +
+                     "vehicles:\n  - {name: lead, x_m: 40, y_m: 0, speed_mps: 9, colour: red}\n",
+                 {"colour"});
+}
+
+TEST(BadScenario, WrongType) {
+  expectRejected(edit("duration_s: 1", "duration_s: ten"), {"duration_s", "ten"});
+}
+
+TEST(BadScenario, WrongTypeOfAList) {
+  expectRejected(std::string(kGood) + "controller:\n  q_diag: [1, 2, 3]\n", {"controller.q_diag"});
+}
+
+TEST(BadScenario, HorizonOutOfRange) {
+  expectRejected(std::string(kGood) + "controller:\n  horizon: 0\n", {"controller.horizon"});
+}
+
+TEST(BadScenario, NegativeSpeed) {
+  expectRejected(edit("speed_mps: 10", "speed_mps: -3"), {"speed.speed_mps"});
+}
+
+TEST(BadScenario, MissingRequiredField) {
+  expectRejected(edit("  length_m: 100\n", ""), {"road.length_m"});
+}
+
+TEST(BadScenario, UnknownRoadType) {
+  expectRejected(edit("type: straight", "type: spiral"), {"road.type", "spiral"});
+}
+
+TEST(BadScenario, UnknownPlant) {
+  expectRejected(edit("plants: [bicycle]", "plants: [truck]"), {"plants", "truck"});
+}
+
+TEST(BadScenario, VariantWithoutAName) {
+  expectRejected(std::string(kGood) + "variants:\n  - {seed: 3}\n", {"variants[0].name"});
+}
+
+TEST(BadScenario, BadFieldInsideAVariantNamesFieldAndVariant) {
+  expectRejected(std::string(kGood) + "variants:\n  - {name: fast, speed: {speed_mps: -3}}\n",
+                 {"speed.speed_mps", "fast"});
+}
+
+TEST(BadScenario, MissingVariant) {
+  ScenarioOverrides ov;
+  ov.variant = "no_such_variant";
+  expectRejected(std::string(kGood) + "variants:\n  - {name: a, seed: 3}\n", {"no_such_variant"},
+                 ov);
+  expectRejected(kGood, {"no_such_variant"}, ov);  // a file without variants
+}
+
+TEST(BadScenario, MissingCsvRoadFile) {
+  expectRejected(
+      edit("  type: straight\n  length_m: 100\n", "  type: csv\n  file: no_such_road_4711.csv\n"),
+      {"no_such_road_4711.csv"});
+}
+
+TEST(BadScenario, YamlSyntaxErrorAndMissingFile) {
+  expectRejected("name: tmp\nroad: [unclosed\n", {"bad.yaml"});
+  TempDir dir;
+  const std::string missing = (dir.path() / "does_not_exist.yaml").string();
+  try {
+    loadScenarioFile(missing);
+    ADD_FAILURE() << "loaded a missing file";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("does_not_exist.yaml"), std::string::npos) << e.what();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Determinism of summary.json
+
+nlohmann::json summaryWithoutTimings(const ScenarioRun& r, const sim::RunResult& res) {
+  nlohmann::json j = nlohmann::json::parse(summaryJson(r, res));
+  for (const char* k : {"solve_time_us", "sim_wall_time_s", "real_time_factor"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+    j.erase(k);
+  }
+  return j;
+}
+
+// The trace CSV without its solve_time_us column.
+std::string traceWithoutTimings(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  int drop = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::istringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) fields.push_back(f);
+    if (drop < 0) {
+      drop = static_cast<int>(std::find(fields.begin(), fields.end(), "solve_time_us") -
+                              fields.begin());
+      EXPECT_LT(drop, static_cast<int>(fields.size())) << "no solve_time_us column";
+    }
+    for (int i = 0; i < static_cast<int>(fields.size()); ++i) {
+      if (i != drop) out += fields[i] + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(SummaryJson, SameSeedGivesTheSameSummary) {
+  ScenarioOverrides ov;
+  ov.plants = {sim::PlantKind::kBicycle};
+  ov.variant = "sigma_0.1_seed_1";
+  const auto f = loadScenarioFile(scenarioPath("noise"), ov);
+  ASSERT_EQ(f.runs.size(), 1u);
+  const auto& r = f.runs[0];
+  const auto a = sim::run(r.vehicle, r.trajectory, r.spec);
+  const auto b = sim::run(r.vehicle, r.trajectory, r.spec);
+  const nlohmann::json ja = summaryWithoutTimings(r, a), jb = summaryWithoutTimings(r, b);
+  EXPECT_EQ(ja, jb) << ja.dump(1) << "\n---\n" << jb.dump(1);
+  EXPECT_EQ(traceWithoutTimings(traceCsv(a)), traceWithoutTimings(traceCsv(b)));
+
+  // Another seed: other noise, other errors.
+  ov.seed = 2;
+  const auto g = loadScenarioFile(scenarioPath("noise"), ov);
+  const auto c = sim::run(g.runs[0].vehicle, g.runs[0].trajectory, g.runs[0].spec);
+  const nlohmann::json jc = summaryWithoutTimings(g.runs[0], c);
+  EXPECT_EQ(jc["seed"], 2);
+  EXPECT_NE(jc["lateral_error_mean_m"], ja["lateral_error_mean_m"]);
+}
+
+TEST(SummaryJson, HasTheIssuesKeys) {
+  TempDir dir;
+  const auto f = loadScenarioFile(dir.write("s.yaml", kGood));
+  const auto& r = f.runs[0];
+  const auto res = sim::run(r.vehicle, r.trajectory, r.spec);
+  const nlohmann::json j = nlohmann::json::parse(summaryJson(r, res));
+  for (const char* k : {"lateral_error_mean_m",
+                        "lateral_error_max_m",
+                        "longitudinal_error_mean_m",
+                        "longitudinal_error_max_m",
+                        "manoeuvre",
+                        "speed_error_max_mps",
+                        "max_lateral_accel_mps2",
+                        "max_abs_long_accel_mps2",
+                        "max_jerk_mps3",
+                        "min_gap_m",
+                        "min_gap_margin_m",
+                        "safe_distance_violations",
+                        "time_to_trajectory_s",
+                        "qp_failures",
+                        "fallback_steps",
+                        "solve_time_us",
+                        "sim_wall_time_s",
+                        "scenario",
+                        "plant",
+                        "seed",
+                        "parameters"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  for (const char* k : {"mean", "median", "p99", "max"})
+    EXPECT_TRUE(j["solve_time_us"].contains(k)) << k;
+  for (const char* k : {"lateral_error_mean_m", "lateral_error_max_m", "longitudinal_error_mean_m",
+                        "longitudinal_error_max_m"}) {
+    EXPECT_TRUE(j["manoeuvre"].contains(k)) << k;
+  }
+  EXPECT_EQ(j["scenario"], "tmp");
+  EXPECT_EQ(j["plant"], "bicycle");
+  EXPECT_EQ(j["seed"], 1);
+  // No vehicles: the gap is not a number, written as null (JSON has no NaN).
+  EXPECT_TRUE(j["min_gap_m"].is_null());
+  EXPECT_DOUBLE_EQ(j["lateral_error_max_m"].get<double>(), res.metrics.all.lateral_max_m);
+  // The trace: a header and one line per control step.
+  const std::string csv = traceCsv(res);
+  EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')),
+            res.metrics.control_steps + 1);
+}
+
+}  // namespace
+}  // namespace truckmpc::io
