@@ -83,6 +83,7 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.slack_weight_linear = c.number("slack_weight_linear", 0.0, 1e9, s.slack_weight_linear);
   s.slack_weight_quadratic = c.number("slack_weight_quadratic", 1e-9, 1e9, s.slack_weight_quadratic);
   s.lateral_accel_limit = c.boolean("lateral_accel_limit", s.lateral_accel_limit);
+  s.lateral_accel_transient = c.boolean("lateral_accel_transient", s.lateral_accel_transient);
   s.lateral_accel_max_mps2 = c.number("lateral_accel_max_mps2", 0.1, 20.0, s.lateral_accel_max_mps2);
   s.min_distance_m = c.number("min_distance_m", 0.0, 500.0, s.min_distance_m);
   s.headway_s = c.number("headway_s", 0.0, 10.0, s.headway_s);

@@ -325,18 +325,20 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       }
     }
   }
-  // Lateral acceleration, soft, as a_y ~= v_x psi_dot (the steady-state part of v_y_dot + v_x
-  // psi_dot), linearised at the reference. The transient v_y_dot is left out: at a reference with
-  // v_y,ref = 0, which is not an equilibrium of the dynamic model, its linearisation is far off
-  // and would bind the limit where the truck is nowhere near it.
+  // Lateral acceleration a_y = v_y_dot + v_x psi_dot, soft, linearised at the reference. Its
+  // value there is taken as the steady v_x psi_dot (a consistent reference has v_y_dot = 0; at an
+  // inconsistent one, e.g. v_y,ref = 0, the model's v_y_dot there is far off and would bind the
+  // limit where the truck is nowhere near it); its variation includes v_y_dot unless the steady
+  // model is chosen, so the transient of a steering change is limited too.
   for (int i = 0; i < H; ++i) {
     const int r_up = w.row_ay + 2 * i, r_lo = r_up + 1;
     if (!s.lateral_accel_limit) continue;
     const State& zr = in.z_ref[i];
     const double vx = zr[kVx];
-    Eigen::Matrix<double, 1, kNumStates> gz = vx * w.Ac[i].row(kPsi);
+    const double transient = s.lateral_accel_transient ? 1.0 : 0.0;
+    Eigen::Matrix<double, 1, kNumStates> gz = transient * w.Ac[i].row(kVy) + vx * w.Ac[i].row(kPsi);
     gz(kVx) += w.fc[i][kPsi];
-    const Eigen::Matrix<double, 1, kNumInputs> gu = vx * w.Bc[i].row(kPsi);
+    const Eigen::Matrix<double, 1, kNumInputs> gu = transient * w.Bc[i].row(kVy) + vx * w.Bc[i].row(kPsi);
     double a0 = vx * w.fc[i][kPsi];
     auto row_up = q.C.row(r_up);
     if (i == 0) {
