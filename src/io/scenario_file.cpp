@@ -73,6 +73,7 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.q_diag = vec<6>(c, "q_diag", s.q_diag, 0.0, 1e9);
   s.qf_diag = vec<6>(c, "qf_diag", s.qf_diag, 0.0, 1e9);
   s.r_diag = vec<2>(c, "r_diag", s.r_diag, 1e-9, 1e9);
+  s.rate_weight_diag = vec<2>(c, "rate_weight_diag", s.rate_weight_diag, 0.0, 1e9);
   s.accel_min_mps2 = c.number("accel_min_mps2", -20.0, 0.0, s.accel_min_mps2);
   s.accel_max_mps2 = c.number("accel_max_mps2", 0.0, 20.0, s.accel_max_mps2);
   s.steer_max_rad = c.number("steer_max_rad", 0.01, 1.2, s.steer_max_rad);

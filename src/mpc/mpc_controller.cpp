@@ -41,6 +41,8 @@ void MpcSettings::validate() const {
   require(q_diag.allFinite() && (q_diag.array() >= 0.0).all(), "q_diag", "finite, >= 0 (Q positive semidefinite)");
   require(qf_diag.allFinite() && (qf_diag.array() >= 0.0).all(), "qf_diag", "finite, >= 0 (Q_f positive semidefinite)");
   require(r_diag.allFinite() && (r_diag.array() > 0.0).all(), "r_diag", "finite, > 0 (R positive definite)");
+  require(rate_weight_diag.allFinite() && (rate_weight_diag.array() >= 0.0).all(), "rate_weight_diag",
+          "finite, >= 0");
   require(std::isfinite(accel_min_mps2) && std::isfinite(accel_max_mps2) && accel_min_mps2 < accel_max_mps2,
           "accel_min_mps2/accel_max_mps2", "finite with accel_min_mps2 < accel_max_mps2");
   require(accel_min_mps2 <= 0.0 && accel_max_mps2 >= 0.0, "accel_min_mps2/accel_max_mps2", "an interval containing 0");
@@ -287,6 +289,26 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     }
     q.f.segment<kNumInputs>(kNumInputs * j).noalias() =
         2.0 * w.Gamma.block(rj, kNumInputs * j, len_j, kNumInputs).transpose() * w.Qe.segment(rj, len_j);
+  }
+  // Input-change weight: H += 2 D' R_d D, f += 2 D' R_d d with (D u~)_i = u~_i - u~_{i-1} and
+  // d_i = u_ref,i - u_ref,i-1 (d_0 = u_ref,0 - u_prev).
+  if ((s.rate_weight_diag.array() > 0.0).any()) {
+    for (int i = 0; i < H; ++i) {
+      const Input d = i == 0 ? Input(in.u_ref[0] - in.u_prev) : Input(in.u_ref[i] - in.u_ref[i - 1]);
+      const Input rd = s.rate_weight_diag.cwiseProduct(d);
+      for (int j = 0; j < kNumInputs; ++j) {
+        const int a = kNumInputs * i + j;
+        q.H(a, a) += 2.0 * s.rate_weight_diag[j];
+        q.f(a) += 2.0 * rd[j];
+        if (i > 0) {
+          const int b = a - kNumInputs;
+          q.H(b, b) += 2.0 * s.rate_weight_diag[j];
+          q.H(a, b) -= 2.0 * s.rate_weight_diag[j];
+          q.H(b, a) -= 2.0 * s.rate_weight_diag[j];
+          q.f(b) -= 2.0 * rd[j];
+        }
+      }
+    }
   }
   const auto t2 = Clock::now();
 

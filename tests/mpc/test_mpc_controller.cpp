@@ -50,6 +50,7 @@ TEST(MpcController, TracksConsistentReferenceExactly) {
   const vehicle::BicycleModel plant(params);
   MpcSettings s;
   s.prediction_substeps = 1;  // the prediction is then the plant itself (one Euler step)
+  s.rate_weight_diag.setZero();  // a smoothness cost on u would trade exactness for smoothness
   MpcController mpc(params, s);
   const auto ref = makeConsistentReference(plant, 600, kDt, 10.0, 0.2, 0.03);
   State z = ref.z[0];
@@ -112,9 +113,22 @@ TEST(MpcController, WithoutActiveConstraintsEqualsLqAndBruteForceCondensing) {
   Eigen::VectorXd qbar(6 * H), rbar(nu);
   for (int i = 0; i < H; ++i) qbar.segment<6>(6 * i) = i == H - 1 ? s.qf_diag : s.q_diag;
   for (int i = 0; i < H; ++i) rbar.segment<2>(2 * i) = s.r_diag;
-  const Eigen::MatrixXd Hq = 2.0 * (Gamma.transpose() * qbar.asDiagonal() * Gamma + Eigen::MatrixXd(rbar.asDiagonal()));
-  const Eigen::VectorXd fq = 2.0 * Gamma.transpose() * qbar.asDiagonal() * e;
+  // The input-change cost sum (u_i - u_{i-1})' R_d (u_i - u_{i-1}), u_{-1} = u_prev: D u~ + d.
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nu, nu);
+  Eigen::VectorXd dvec(nu), rdbar(nu);
+  const Input u_prev = ref.u[0];
+  for (int i = 0; i < H; ++i) {
+    D.block<2, 2>(2 * i, 2 * i).setIdentity();
+    if (i > 0) D.block<2, 2>(2 * i, 2 * (i - 1)) = -Eigen::Matrix2d::Identity();
+    dvec.segment<2>(2 * i) = i == 0 ? Input(ref.u[0] - u_prev) : Input(ref.u[i] - ref.u[i - 1]);
+    rdbar.segment<2>(2 * i) = s.rate_weight_diag;
+  }
+  const Eigen::MatrixXd Hq = 2.0 * (Gamma.transpose() * qbar.asDiagonal() * Gamma + Eigen::MatrixXd(rbar.asDiagonal()) +
+                                    D.transpose() * rdbar.asDiagonal() * D);
+  const Eigen::VectorXd fq = 2.0 * (Gamma.transpose() * qbar.asDiagonal() * e + D.transpose() * rdbar.asDiagonal() * dvec);
+  EXPECT_GT(s.rate_weight_diag.maxCoeff(), 0.0);  // the default input-change cost is part of the check
   EXPECT_LT((Hq - mpc.lastQp().H.topLeftCorner(nu, nu)).cwiseAbs().maxCoeff() / Hq.cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((fq - mpc.lastQp().f.head(nu)).cwiseAbs().maxCoeff() / std::max(1.0, fq.cwiseAbs().maxCoeff()), 1e-12);
   const Eigen::VectorXd lq = -Hq.llt().solve(fq);
   for (int i = 0; i < H; ++i) {
     EXPECT_NEAR(r.u_pred[i][kAccel], lq(2 * i) + ref.u[i][kAccel], 1e-9);
@@ -146,6 +160,7 @@ TEST(MpcController, SteeringStepIsRateLimited) {
   const vehicle::BicycleModel model(params);
   MpcSettings s;
   s.lateral_accel_limit = false;
+  s.rate_weight_diag.setZero();  // the hard rate limit alone decides the first step
   MpcController mpc(params, s);
   // A consistent reference whose steering steps from 0 to 0.3 rad at once: only a rate-limited
   // ramp of 3 rad/s * 0.05 s = 0.15 rad per step can follow it.

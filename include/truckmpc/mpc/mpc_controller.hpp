@@ -10,6 +10,7 @@
 ///   z~_{i+1} = A_i z~_i + B_i u~_i + c_i,   A_i, B_i: discrete Jacobians at (z_ref,i, u_ref,i)
 ///   (eq. 3.3), c_i = f_d(z_ref,i, u_ref,i) - z_ref,i+1 (the affine residual; zero in the thesis),
 ///   min  sum_{i=1}^{H-1} z~_i' Q z~_i + z~_H' Q_f z~_H + sum_{i=0}^{H-1} u~_i' R u~_i
+///        + sum_{i=0}^{H-1} (u_i - u_{i-1})' R_d (u_i - u_{i-1})   (R_d = 0 in the thesis)
 ///        + sum_s (rho_lin eps_s + rho_quad eps_s^2)                                   (eq. 3.5, 5.5)
 ///   s.t. u_min <= u_i <= u_max                        (eq. 3.16, bounds on the QP variables)
 ///        |u_i - u_{i-1}| <= rate_max T_s, u_{-1} = input applied last                (eq. 3.19)
@@ -43,6 +44,9 @@ struct MpcSettings {
   StateVector q_diag = (StateVector() << 25, 25, 5, 15, 1, 5).finished();     ///< Q (table 5.4)
   StateVector qf_diag = (StateVector() << 50, 50, 10, 30, 2, 10).finished();  ///< Q_f
   InputVector r_diag = (InputVector() << 1, 10).finished();                   ///< R
+  /// Weight on the input changes sum_i (u_i - u_{i-1})' R_d (u_i - u_{i-1}), u_{-1} = the input
+  /// applied last. Default: 100 on the steering (see docs/controller.md); 0 = none, as the thesis.
+  InputVector rate_weight_diag = (InputVector() << 0, 100).finished();
 
   double accel_min_mps2 = -1.0;      ///< a_min (table 5.2) [m/s^2]
   double accel_max_mps2 = 1.0;       ///< a_max [m/s^2]
