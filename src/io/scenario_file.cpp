@@ -1,6 +1,7 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 #include "truckmpc/io/scenario_file.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -200,6 +201,7 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
     n->finish();
   }
   spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);
+  spec.retime_threshold_m = root.number("retime_threshold_m", 0.0, 100.0, spec.retime_threshold_m);
   spec.vehicles_prediction_scripted =
       root.choice("vehicle_prediction", {"constant_velocity", "scripted"}, "constant_velocity") == "scripted";
   {
@@ -329,6 +331,16 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
 
 }  // namespace
 
+// Names become folder names and command-line arguments: letters, digits, '_', '-', '.' only.
+static void checkName(const std::string& file, const std::string& field, const std::string& name) {
+  bool ok = !name.empty() && name != "." && name != "..";
+  for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
+  if (!ok) {
+    throw std::invalid_argument(file + ": field '" + field + "' = '" + name +
+                                "' is not allowed; allowed: letters, digits, '_', '-', '.'");
+  }
+}
+
 ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& ov) {
   const YAML::Node node = truckmpc::detail::loadYamlFile(path);
   ScenarioFile out;
@@ -336,6 +348,7 @@ ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& 
   {
     YamlMap root(node, "", path);
     out.name = root.string("name");
+    checkName(path, "name", out.name);
     out.description = root.string("description", "");
   }
   const YAML::Node variants = node["variants"];
@@ -356,6 +369,7 @@ ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& 
       throw std::invalid_argument(path + ": field '" + where + ".name' is missing (every variant needs a name)");
     }
     const std::string vname = variants[i]["name"].Scalar();
+    checkName(path, where + ".name", vname);
     if (!ov.variant.empty() && vname != ov.variant) continue;
     found = true;
     YAML::Node v = YAML::Clone(variants[i]);

@@ -221,8 +221,9 @@ void runSuite(const SuiteOptions& opt) {
   }
 
   md << "\n## Table 6.2 — start off the path (time to trajectory)\n\n"
-     << "Time after which |lateral error| stays below 0.1 m. `a_y off` reproduces the thesis (no "
-        "lateral-acceleration limit); `a_y on` adds the soft |a_y| <= 2 m/s² limit.\n\n"
+     << "Time after which |lateral error| stays below 0.1 m. `a_y off`: without the lateral-acceleration "
+        "limit, as the thesis' constraint set (our other defaults — input-change cost, matched tyres, sub-stepped "
+        "prediction, four-wheel acceleration interface — stay); `a_y on` adds the soft |a_y| <= 2 m/s² limit.\n\n"
      << "| Q_ψ = Q_ψ̇ | offset | thesis | ours, a_y off | max a_y | | ours, a_y on | max a_y | |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
   const double t62[3][3] = {{4.15, 4.10, 3.80}, {4.20, 4.35, 4.20}, {4.40, 4.45, 4.50}};

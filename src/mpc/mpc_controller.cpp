@@ -60,7 +60,10 @@ void MpcSettings::validate() const {
   require(std::isfinite(distance_margin_m) && distance_margin_m >= 0.0, "distance_margin_m", ">= 0 m");
   require(std::isfinite(terminal_closing_time_s) && terminal_closing_time_s >= 0.0, "terminal_closing_time_s", ">= 0 s");
   require(max_vehicles >= 0 && max_vehicles <= 16, "max_vehicles", "an integer in [0, 16]");
-  require(std::isfinite(emergency_decel_mps2) && emergency_decel_mps2 > 0.0, "emergency_decel_mps2", "> 0");
+  require(std::isfinite(emergency_decel_mps2) && emergency_decel_mps2 > 0.0 && emergency_decel_mps2 <= -accel_min_mps2,
+          "emergency_decel_mps2",
+          "(0, -accel_min_mps2]: a fallback below the QP's own acceleration bound would make every later "
+          "QP infeasible through the first-step rate limit");
   require(prediction_substeps >= 1 && prediction_substeps <= 64 &&
               (prediction_substeps & (prediction_substeps - 1)) == 0,
           "prediction_substeps", "a power of two in [1, 64]");
@@ -200,6 +203,7 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   const double dt = s.dt_s;
   result_.fallback = false;
   result_.distance_constraint_active = false;
+  result_.distance_constraint_binding = false;
   result_.constrained_vehicles = 0;
   result_.timing = MpcTiming{};
 
@@ -214,7 +218,9 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
          (o.predicted_xy.empty() || static_cast<int>(o.predicted_xy.size()) >= H + 1);
   }
   if (!ok) {
+    result_.qp_status = qp::QpStatus::kInvalidInput;
     applyFallback(MpcStatus::kInvalidInput);
+    w.have_prev = false;
     result_.timing.total_us = microseconds(t0, Clock::now());
     return result_;
   }
@@ -380,7 +386,23 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   // Safe distance to preceding vehicles (eq. 3.28-3.33), hard. Our predicted pose for the frame
   // and the lateral-overlap test is the previous plan shifted by one step (else the reference).
   const double own_half_width = 0.5 * model_.params().chassis.width_m;
-  const int nveh = std::min<int>(static_cast<int>(in.vehicles.size()), s.max_vehicles);
+  // The nearest max_vehicles vehicles (by distance to us now), whatever their order in the input.
+  std::array<int, 16> order{};
+  std::array<double, 16> dist{};
+  int nveh = 0;
+  for (int j = 0; j < static_cast<int>(in.vehicles.size()); ++j) {
+    const double d = std::hypot(in.vehicles[j].x_m - in.z0[kX], in.vehicles[j].y_m - in.z0[kY]);
+    int pos = nveh < s.max_vehicles ? nveh++ : s.max_vehicles;
+    if (pos == s.max_vehicles && !(s.max_vehicles > 0 && d < dist[s.max_vehicles - 1])) continue;
+    if (pos == s.max_vehicles) pos = s.max_vehicles - 1;
+    while (pos > 0 && dist[pos - 1] > d) {
+      order[pos] = order[pos - 1];
+      dist[pos] = dist[pos - 1];
+      --pos;
+    }
+    order[pos] = j;
+    dist[pos] = d;
+  }
   for (int v = 0; v < s.max_vehicles; ++v) {
     bool constrained = false;
     for (int k = 1; k <= H; ++k) {
@@ -390,7 +412,7 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       q.l_c(r1) = -kInf;
       q.l_c(r2) = -kInf;
       if (v >= nveh) continue;
-      const auto& o = in.vehicles[v];
+      const auto& o = in.vehicles[order[v]];
       // Preceding: ahead of us now, in our present frame (eq. 3.30).
       const double c0 = std::cos(in.z0[kPsi]), s0 = std::sin(in.z0[kPsi]);
       const bool ahead = c0 * (o.x_m - in.z0[kX]) + s0 * (o.y_m - in.z0[kY]) > 0.0;
@@ -420,11 +442,13 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       row1.noalias() = -cpsi * w.Gamma.row(gr + kX).head(kNumInputs * k) - spsi * w.Gamma.row(gr + kY).head(kNumInputs * k);
       auto row2 = q.C.row(r2).head(kNumInputs * k);
       row2.noalias() = row1 - s.headway_s * w.Gamma.row(gr + kVx).head(kNumInputs * k);
-      // A row no input can move (the first position step of the Euler prediction) is fixed by the
-      // present state: constraining it could only make the QP infeasible, never safer.
-      const double margin = k >= 3 ? s.distance_margin_m : 0.0;
-      if (row1.squaredNorm() > 1e-18) q.l_c(r1) = s.min_distance_m + margin - gap_free;
-      if (row2.squaredNorm() > 1e-18) {
+      // The first predicted gap is fixed by the present state (the inputs move it by O(T_s^2)
+      // mm at most): constraining it could only make the QP infeasible, never safer. The margin
+      // applies from the second step on, so the step that becomes the first one next time has it.
+      const bool imposed = k >= 2;
+      const double margin = s.distance_margin_m;
+      if (imposed) q.l_c(r1) = s.min_distance_m + margin - gap_free;
+      if (imposed) {
         q.l_c(r2) = s.standstill_distance_m + margin + s.headway_s * (zr[kVx] + w.e(gr + kVx)) - gap_free;
       }
       if (k == H) {
@@ -477,7 +501,11 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   result_.state_slack = r.x.segment<kNumStates>(nu);
   result_.lateral_accel_slack = r.x(nu + kNumStates);
   int active = 0;
-  for (int i = 0; i < r.y_c.size(); ++i) active += r.y_c(i) != 0.0;
+  result_.distance_constraint_binding = false;
+  for (int i = 0; i < r.y_c.size(); ++i) {
+    active += r.y_c(i) != 0.0;
+    if (i >= w.row_dist && r.y_c(i) != 0.0) result_.distance_constraint_binding = true;
+  }
   for (int i = 0; i < r.y_bounds.size(); ++i) active += r.y_bounds(i) != 0.0;
   result_.active_constraints = active;
   for (int k = 0; k <= H; ++k) w.prev_pred[k] = result_.z_pred[k];

@@ -360,9 +360,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   for (int k = 0; k < steps; ++k, ++kr) {
     const double t = k * dt;
     const State z = plant->state();
-    if (spec.retime_behind_vehicle && held_back) {
-      while (kr > 0 && alongTrack(z, kr) < -spec.retime_threshold_m) --kr;
-    }
+
     // What the controller sees.
     State z_meas = z;
     if (spec.position_noise_std_m > 0.0) {
@@ -385,7 +383,9 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
         est_var = r_meas;
       } else {
         est_xy += 0.5 * dt * (v_prev + v_now);
-        est_var += 0.5 * dt * dt * spec.odometry_std_mps * spec.odometry_std_mps + 1e-8;
+        // The trapezoid reuses the last sample, so successive increments are correlated: take
+        // the variance of one increment as dt^2 sigma^2 (not the 0.5 dt^2 sigma^2 of independent ones).
+        est_var += dt * dt * spec.odometry_std_mps * spec.odometry_std_mps + 1e-8;
         const double gain = est_var / (est_var + r_meas);
         est_xy += gain * (Eigen::Vector2d(z_meas[kX], z_meas[kY]) - est_xy);
         est_var *= 1.0 - gain;
@@ -410,6 +410,10 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
         o.predicted_xy = predicted[v];
       }
     }
+    // Re-timing uses what the controller sees, not the truth.
+    if (spec.retime_behind_vehicle && held_back) {
+      while (kr > 0 && alongTrack(z_meas, kr) < -spec.retime_threshold_m) --kr;
+    }
     mpc::MpcInput in;
     in.z0 = z_meas;
     in.z_ref = std::span<const State>(ref.z).subspan(kr, H + 1);
@@ -417,7 +421,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     in.u_prev = u_prev;
     in.vehicles = others;
     const auto& r = controller.step(in);
-    held_back = r.distance_constraint_active;
+    held_back = r.distance_constraint_binding;
     if (observer) observer(k, controller.lastQp());
 
     TraceRow row;

@@ -16,18 +16,8 @@
 #include "truckmpc/mpc/mpc_controller.hpp"
 #include "truckmpc/vehicle/vehicle_file.hpp"
 
-// Counting global allocator: the control step must not touch the heap after setup.
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_counting.load()) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Counts every operator new and malloc (Eigen uses malloc) of the process.
+#include "support/alloc_counter.hpp"
 
 namespace truckmpc::mpc {
 namespace {

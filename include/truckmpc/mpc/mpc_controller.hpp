@@ -17,7 +17,7 @@
 ///        |z~_{i,s}| <= Delta_s + eps_s, i = 1..H, eps_s >= 0                          (eq. 3.22)
 ///        |a_y,i| <= a_y,max + eps_ay (linearised; optional)
 ///        gap_i >= d_min and gap_i - h_safe v_x,i >= r_safe for preceding vehicles    (eq. 3.28-3.33)
-///        (+ a margin from i = 3 on, and a terminal closing-speed condition at i = H)
+///        for i = 2..H (+ a margin, and a terminal closing-speed condition at i = H)
 /// The soft-constraint slacks are one per state component shared over the horizon (and one for
 /// a_y): a linear weight above the largest multiplier makes the penalty exact (the soft bound is
 /// met whenever it can be), at 6 + 1 extra QP variables instead of 6 H.
@@ -143,7 +143,8 @@ struct MpcResult {
   int active_constraints = 0;           ///< active rows and bounds at the solution
   StateVector state_slack = StateVector::Zero();  ///< eps_s [units of the state]
   double lateral_accel_slack = 0.0;     ///< eps_ay [m/s^2]
-  bool distance_constraint_active = false;  ///< some preceding vehicle was constrained
+  bool distance_constraint_active = false;  ///< some preceding vehicle's gap rows were imposed
+  bool distance_constraint_binding = false;  ///< and at least one of them binds at the solution
   int constrained_vehicles = 0;
   bool fallback = false;                ///< the fallback input was applied
   double objective = 0.0;               ///< QP objective (without constant terms)
