@@ -78,8 +78,8 @@ struct MpcController::Workspace {
   std::vector<StateMatrix> Ad, Ac;
   std::vector<InputMatrix> Bd, Bc;
   std::vector<State> fc, c;
-  Eigen::MatrixXd Gamma, QGamma;
-  Eigen::VectorXd e, Qe, qbar;
+  Eigen::MatrixXd Gamma;
+  Eigen::VectorXd e, qbar;
   std::vector<State> prev_pred;
   bool have_prev = false;
   qp::QpProblem qp;
@@ -130,9 +130,7 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
   w.fc.assign(H, State::Zero());
   w.c.assign(H, State::Zero());
   w.Gamma.setZero(kNumStates * H, nu);
-  w.QGamma.setZero(kNumStates * H, nu);
   w.e.setZero(kNumStates * H);
-  w.Qe.setZero(kNumStates * H);
   w.qbar.resize(kNumStates * H);
   for (int i = 0; i < H; ++i) {
     w.qbar.segment<kNumStates>(kNumStates * i) = (i == H - 1) ? settings_.qf_diag : settings_.q_diag;
@@ -261,40 +259,53 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   }
   const auto t1 = Clock::now();
 
-  // 2. Condense: z~_{k+1} = A_k z~_k + B_k u~_k + c_k  ->  z~ = Gamma u~ + e  (block rows k = 1..H).
+  // 2. Condense: z~_{k+1} = A_k z~_k + B_k u~_k + c_k  ->  z~ = Gamma u~ + e  (block rows k = 1..H),
+  // in fixed-size 6x2 blocks (block (k, j) = A_{k-1} block (k-1, j), block (k, k-1) = B_{k-1}).
   State zt0 = in.z0 - in.z_ref[0];
   zt0[kPsi] = wrapAngle(zt0[kPsi]);
+  using Block = Eigen::Matrix<double, kNumStates, kNumInputs>;
   {
     State ek = zt0;
     for (int k = 0; k < H; ++k) {
       const int r = kNumStates * k;  // block row of z~_{k+1}
-      if (k > 0) {
-        w.Gamma.block(r, 0, kNumStates, kNumInputs * k).noalias() =
-            w.Ad[k] * w.Gamma.block(r - kNumStates, 0, kNumStates, kNumInputs * k);
+      for (int j = 0; j < k; ++j) {
+        w.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j).noalias() =
+            w.Ad[k] * w.Gamma.block<kNumStates, kNumInputs>(r - kNumStates, kNumInputs * j);
       }
       w.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * k) = w.Bd[k];
       ek = w.Ad[k] * ek + w.c[k];
       w.e.segment<kNumStates>(r) = ek;
     }
   }
-  w.QGamma = w.qbar.asDiagonal() * w.Gamma;
-  w.Qe = w.qbar.cwiseProduct(w.e);
-  // H_uu = 2 (Gamma' Qbar Gamma + Rbar), f_u = 2 Gamma' Qbar e, using that column block j of Gamma
-  // is zero above block row j.
+  // H_uu = 2 (Gamma' Qbar Gamma + Rbar), f_u = 2 Gamma' Qbar e by backward recursions (Riccati-like
+  // condensing): with S_m = Q_m Gamma_{m,j} + A_m' S_{m+1} (S_{H+1} = 0), H_ij = 2 B_i' S_{i+1}
+  // for i >= j; with lambda_m = Q_m e_m + A_m' lambda_{m+1}, f_j = 2 B_j' lambda_{j+1}. Index m
+  // runs over the predicted states z~_m, m = 1..H; A_m = Ad[m] maps z~_m to z~_{m+1}.
   for (int j = 0; j < H; ++j) {
-    const int rj = kNumStates * j, len_j = kNumStates * H - rj;
-    for (int i = j; i < H; ++i) {
-      const int ri = kNumStates * i, len = kNumStates * H - ri;
-      Eigen::Matrix2d hij;
-      hij.noalias() = w.Gamma.block(ri, kNumInputs * i, len, kNumInputs).transpose() *
-                      w.QGamma.block(ri, kNumInputs * j, len, kNumInputs);
-      hij *= 2.0;
-      if (i == j) hij.diagonal() += 2.0 * s.r_diag;
-      q.H.block<2, 2>(kNumInputs * i, kNumInputs * j) = hij;
-      if (i != j) q.H.block<2, 2>(kNumInputs * j, kNumInputs * i) = hij.transpose();
+    Block S = Block::Zero();
+    for (int m = H; m >= j + 1; --m) {
+      const int r = kNumStates * (m - 1);
+      if (m < H) S = (w.Ad[m].transpose() * S).eval();
+      S.noalias() += w.qbar.segment<kNumStates>(r).asDiagonal() * w.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j);
+      const int i = m - 1;  // H_ij = 2 B_i' S_{i+1}
+      Eigen::Matrix2d hij = 2.0 * w.Bd[i].transpose() * S;
+      if (i == j) {
+        hij.diagonal() += 2.0 * s.r_diag;
+        q.H.block<2, 2>(kNumInputs * i, kNumInputs * j) = 0.5 * (hij + hij.transpose());
+      } else {
+        q.H.block<2, 2>(kNumInputs * i, kNumInputs * j) = hij;
+        q.H.block<2, 2>(kNumInputs * j, kNumInputs * i) = hij.transpose();
+      }
     }
-    q.f.segment<kNumInputs>(kNumInputs * j).noalias() =
-        2.0 * w.Gamma.block(rj, kNumInputs * j, len_j, kNumInputs).transpose() * w.Qe.segment(rj, len_j);
+  }
+  {
+    State lambda = State::Zero();
+    for (int m = H; m >= 1; --m) {
+      const int r = kNumStates * (m - 1);
+      if (m < H) lambda = (w.Ad[m].transpose() * lambda).eval();
+      lambda += w.qbar.segment<kNumStates>(r).cwiseProduct(w.e.segment<kNumStates>(r));
+      q.f.segment<kNumInputs>(kNumInputs * (m - 1)).noalias() = 2.0 * w.Bd[m - 1].transpose() * lambda;
+    }
   }
   // Input-change weight: H += 2 D' R_d D, f += 2 D' R_d d with (D u~)_i = u~_i - u~_{i-1} and
   // d_i = u_ref,i - u_ref,i-1 (d_0 = u_ref,0 - u_prev).
