@@ -26,6 +26,8 @@ using Clock = std::chrono::steady_clock;
 const char* const kScenarios[] = {"straight", "lane_change", "turn", "follow_slower", "lane_change_into_traffic",
                                   "offset_start", "noise", "real_road"};
 
+constexpr double kOffsetSearchMax = 8.0;  // [m]
+
 struct Done {
   std::string scenario, variant;
   sim::PlantKind plant;
@@ -115,7 +117,7 @@ void runSuite(const SuiteOptions& opt) {
     ScenarioRun base = f.runs.front();
     double best = NAN, best_ay = NAN;
     bool ay_ok_so_far = true;
-    for (double off = 1.0; off <= 8.0 + 1e-9; off += 0.25) {
+    for (double off = 1.0; off <= kOffsetSearchMax + 1e-9; off += 0.25) {
       base.spec.initial_lateral_offset_m = off;
       const sim::RunResult r = sim::run(base.vehicle, base.trajectory, base.spec);
       const bool recovered = std::isfinite(r.metrics.time_to_trajectory_s) && r.metrics.qp_failures == 0;
@@ -254,9 +256,14 @@ void runSuite(const SuiteOptions& opt) {
   }
   targets.push_back({"1.3 m start offset recovered within 4.5 s (all weight sets, a_y off and on)",
                      offset_measured + " s", offset_ok});
-  md << "\nLargest start offset recovered from (table 5.4 weights, 0.25 m steps, up to 8 m): thesis 1.3 m; ours "
-     << fmt(largest["ay_off"].first, 2) << " m with the a_y limit off, " << fmt(largest["ay_on"].first, 2)
-     << " m with it on (" << fmt(largest["ay_on"].second, 2) << " m with |a_y| <= 2 m/s² throughout).\n";
+  auto offsetText = [&](double v) {
+    return v >= kOffsetSearchMax - 1e-9 ? ">= " + fmt(v, 2) + " m (every offset up to the search's end)" : fmt(v, 2) + " m";
+  };
+  md << "\nLargest start offset recovered from (table 5.4 weights, 0.25 m steps, 1 to 8 m; recovered = |lateral "
+        "error| below 0.1 m for good before the 20 s run ends): thesis 1.3 m; ours "
+     << offsetText(largest["ay_off"].first) << " with the a_y limit off, " << offsetText(largest["ay_on"].first)
+     << " with it on, of which " << fmt(largest["ay_on"].second, 2)
+     << " m with |a_y| <= 2 m/s² throughout (every 1 ms plant step).\n";
 
   md << "\n## Table 6.3 — position noise (mean of five seeds)\n\n"
      << "| σ | metric | thesis | ours | | ours, worst seed |\n|---|---|---|---|---|---|\n";
