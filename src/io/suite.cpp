@@ -305,14 +305,14 @@ void runSuite(const SuiteOptions& opt) {
 
   md << "\n## Section 6.3 — other vehicles\n\n"
      << "The thesis shows the distance kept (figures 6.10, 6.11) without numbers; d_safe = max(20 m, h v + r).\n\n"
-     << "| scenario | plant | min gap | min gap − d_safe | violations | min speed | speed error max | QP failures |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << "| scenario | plant | min gap | min gap − d_safe | violations | speed error max | QP failures |\n"
+     << "|---|---|---|---|---|---|---|\n";
   for (const char* sc : {"follow_slower", "lane_change_into_traffic"}) {
     for (PlantKind p : {PlantKind::kFourWheel, PlantKind::kBicycle}) {
       const Done* d = find(done, sc, "", p);
       if (!d) continue;
       md << "| " << sc << " | " << sim::toString(p) << " | " << fmt(d->m.min_gap_m, 2) << " m | "
-         << fmt(d->m.min_gap_margin_m, 3) << " m | " << d->m.safe_distance_violations << " | — | "
+         << fmt(d->m.min_gap_margin_m, 3) << " m | " << d->m.safe_distance_violations << " | "
          << fmt(d->m.speed_error_max_mps, 2) << " m/s | " << d->m.qp_failures << " |\n";
     }
   }
