@@ -84,7 +84,8 @@ void runSteps(benchmark::State& st, bool soft_bounds) {
   std::sort(times.begin(), times.end());
   if (!times.empty()) {
     st.counters["median_us"] = times[times.size() / 2];
-    st.counters["p99_us"] = times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
+    st.counters["p99_us"] =
+        times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
     st.counters["max_us"] = times.back();
     st.counters["share_linearise"] = sum.linearise_us / sum.total_us;
     st.counters["share_condense"] = sum.condense_us / sum.total_us;
@@ -92,11 +93,24 @@ void runSteps(benchmark::State& st, bool soft_bounds) {
     st.counters["share_solve"] = sum.solve_us / sum.total_us;
   }
 }
-void BM_MpcStep(benchmark::State& st) { runSteps(st, true); }
+void BM_MpcStep(benchmark::State& st) {
+  runSteps(st, true);
+}
 // The cost of the soft state-error bounds: the same loop without them.
-void BM_MpcStepNoSoftBounds(benchmark::State& st) { runSteps(st, false); }
+void BM_MpcStepNoSoftBounds(benchmark::State& st) {
+  runSteps(st, false);
+}
 BENCHMARK(BM_MpcStepNoSoftBounds)->Arg(18)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_MpcStep)->Arg(5)->Arg(10)->Arg(15)->Arg(18)->Arg(20)->Arg(25)->Arg(30)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcStep)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(15)
+    ->Arg(18)
+    ->Arg(20)
+    ->Arg(25)
+    ->Arg(30)
+    ->Arg(40)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

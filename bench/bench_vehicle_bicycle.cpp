@@ -27,8 +27,12 @@ void runStepWithJacobians(benchmark::State& st, vehicle::Integrator integ) {
   }
 }
 
-void BM_BicycleEulerStepWithJacobians(benchmark::State& st) { runStepWithJacobians(st, vehicle::Integrator::kEuler); }
-void BM_BicycleRk4StepWithJacobians(benchmark::State& st) { runStepWithJacobians(st, vehicle::Integrator::kRk4); }
+void BM_BicycleEulerStepWithJacobians(benchmark::State& st) {
+  runStepWithJacobians(st, vehicle::Integrator::kEuler);
+}
+void BM_BicycleRk4StepWithJacobians(benchmark::State& st) {
+  runStepWithJacobians(st, vehicle::Integrator::kRk4);
+}
 BENCHMARK(BM_BicycleEulerStepWithJacobians);
 BENCHMARK(BM_BicycleRk4StepWithJacobians);
 

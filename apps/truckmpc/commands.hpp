@@ -12,7 +12,7 @@
 namespace truckmpc::app {
 
 struct Command {
-  CLI::App* sub = nullptr;    ///< the CLI11 subcommand
+  CLI::App* sub = nullptr;   ///< the CLI11 subcommand
   std::function<int()> run;  ///< runs it; returns the exit code
 };
 

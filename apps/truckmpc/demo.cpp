@@ -13,7 +13,8 @@ Command addDemoCommand(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   sub->add_option("--vehicle", *file, "vehicle parameter file (YAML); default: the shipped truck");
   return {sub, [file]() {
-            const auto v = file->empty() ? vehicle::loadDefaultTruck() : vehicle::loadVehicleFile(*file);
+            const auto v =
+                file->empty() ? vehicle::loadDefaultTruck() : vehicle::loadVehicleFile(*file);
             std::printf("%s: m = %.0f kg, L = %.4f m\n", v.name.c_str(), v.chassis.mass_kg,
                         v.chassis.wheelbase());
             return 0;

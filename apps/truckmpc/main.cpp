@@ -10,8 +10,9 @@ int main(int argc, char** argv) {
   using namespace truckmpc::app;
   CLI::App app{"truckmpc: model predictive control of an autonomous heavy truck"};
   app.require_subcommand(1);
-  std::vector<Command> commands = {addDemoCommand(app), addQpCommand(app), addReferencesCommand(app),
-                                  addRunCommand(app), addSuiteCommand(app)};
+  std::vector<Command> commands = {addDemoCommand(app), addQpCommand(app),
+                                   addReferencesCommand(app), addRunCommand(app),
+                                   addSuiteCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,12 +10,14 @@
 namespace truckmpc::app {
 
 Command addSuiteCommand(CLI::App& app) {
-  auto* sub = app.add_subcommand("suite", "Run every experiment of the thesis and write results.json and report.md");
+  auto* sub = app.add_subcommand(
+      "suite", "Run every experiment of the thesis and write results.json and report.md");
   auto out = std::make_shared<std::string>("results");
   auto no_plots = std::make_shared<bool>(false);
   auto scenarios = std::make_shared<std::string>();
   sub->add_option("--out", *out, "output folder")->capture_default_str();
-  sub->add_option("--scenarios", *scenarios, "folder of the scenario files (default: the shipped scenarios/)");
+  sub->add_option("--scenarios", *scenarios,
+                  "folder of the scenario files (default: the shipped scenarios/)");
   sub->add_flag("--no-plots", *no_plots, "do not draw the per-run plots");
   return {sub, [out, no_plots, scenarios]() {
             io::SuiteOptions o;

@@ -32,7 +32,9 @@ void YamlMap::fail(const std::string& key, const std::string& what) const {
   throw std::invalid_argument(file_ + ": field '" + where(key) + "' " + what);
 }
 
-bool YamlMap::has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+bool YamlMap::has(const std::string& key) const {
+  return static_cast<bool>(node_[key]);
+}
 
 YAML::Node YamlMap::get(const std::string& key) {
   used_.insert(key);
@@ -44,7 +46,8 @@ double YamlMap::number(const std::string& key, double lo, double hi) {
   if (!n) fail(key, "is missing (a number in [" + fmt(lo) + ", " + fmt(hi) + "] is required)");
   double v = 0.0;
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) {
-    fail(key, "must be a number, got '" + (n.IsScalar() ? n.Scalar() : std::string("<non-scalar>")) + "'");
+    fail(key, "must be a number, got '" +
+                  (n.IsScalar() ? n.Scalar() : std::string("<non-scalar>")) + "'");
   }
   if (!std::isfinite(v)) fail(key, "must be finite, got " + n.Scalar());
   if (v < lo || v > hi) {
@@ -63,10 +66,13 @@ double YamlMap::number(const std::string& key, double lo, double hi, double fall
 
 long YamlMap::integer(const std::string& key, long lo, long hi) {
   YAML::Node n = get(key);
-  if (!n) fail(key, "is missing (an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] is required)");
+  if (!n)
+    fail(key, "is missing (an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                  "] is required)");
   long v = 0;
   if (!n.IsScalar() || !YAML::convert<long>::decode(n, v)) {
-    fail(key, "must be an integer, got '" + (n.IsScalar() ? n.Scalar() : std::string("<non-scalar>")) + "'");
+    fail(key, "must be an integer, got '" +
+                  (n.IsScalar() ? n.Scalar() : std::string("<non-scalar>")) + "'");
   }
   if (v < lo || v > hi) {
     fail(key, "= " + std::to_string(v) + " is out of range; allowed [" + std::to_string(lo) + ", " +

@@ -107,7 +107,8 @@ std::string traceCsv(const sim::RunResult& r) {
   out.precision(9);
   out << "t_s,X_m,Y_m,psi_rad,vx_mps,vy_mps,yaw_rate_rad_s,X_ref_m,Y_ref_m,psi_ref_rad,vx_ref_mps,"
          "yaw_rate_ref_rad_s,a_cmd_mps2,delta_cmd_rad,a_ref_mps2,delta_ref_rad,lateral_error_m,"
-         "longitudinal_error_m,lateral_accel_mps2,long_accel_mps2,gap_m,d_safe_m,solve_time_us,qp_status,"
+         "longitudinal_error_m,lateral_accel_mps2,long_accel_mps2,gap_m,d_safe_m,solve_time_us,qp_"
+         "status,"
          "qp_iterations,fallback,gear,in_manoeuvre\n";
   auto num = [&](double v) {
     if (std::isfinite(v)) {
@@ -135,8 +136,8 @@ std::string traceCsv(const sim::RunResult& r) {
     out << ',', num(row.gap_m);
     out << ',', num(row.d_safe_m);
     out << ',', num(row.solve_time_us);
-    out << ',' << row.qp_status << ',' << row.qp_iterations << ',' << (row.fallback ? 1 : 0) << ',' << row.gear
-        << ',' << (row.in_manoeuvre ? 1 : 0) << '\n';
+    out << ',' << row.qp_status << ',' << row.qp_iterations << ',' << (row.fallback ? 1 : 0) << ','
+        << row.gear << ',' << (row.in_manoeuvre ? 1 : 0) << '\n';
   }
   return out.str();
 }
@@ -167,7 +168,9 @@ void writeRunOutputs(const std::string& dir, const ScenarioRun& run, const sim::
   writeFileAtomic(dir + "/summary.json", summaryJson(run, result));
 }
 
-bool plotRun(const std::string& dir, std::string& why) { return plotRuns({dir}, why); }
+bool plotRun(const std::string& dir, std::string& why) {
+  return plotRuns({dir}, why);
+}
 
 bool plotRuns(const std::vector<std::string>& dirs, std::string& why) {
   const std::string python = "/usr/bin/python3";

@@ -44,12 +44,13 @@ std::string resolveFile(const std::string& name, const std::string& scenario_pat
 }
 
 reference::Side side(YamlMap& m) {
-  return m.choice("side", {"left", "right"}, "left") == "left" ? reference::Side::kLeft : reference::Side::kRight;
+  return m.choice("side", {"left", "right"}, "left") == "left" ? reference::Side::kLeft
+                                                               : reference::Side::kRight;
 }
 
 template <int N>
-Eigen::Matrix<double, N, 1> vec(YamlMap& m, const std::string& key, const Eigen::Matrix<double, N, 1>& fallback,
-                                double lo, double hi) {
+Eigen::Matrix<double, N, 1> vec(YamlMap& m, const std::string& key,
+                                const Eigen::Matrix<double, N, 1>& fallback, double lo, double hi) {
   auto v = m.optionalNumbers(key, lo, hi, N);
   if (!v) return fallback;
   Eigen::Matrix<double, N, 1> out;
@@ -57,15 +58,19 @@ Eigen::Matrix<double, N, 1> vec(YamlMap& m, const std::string& key, const Eigen:
   return out;
 }
 
-vehicle::HeadingMode headingMode(YamlMap& m, const std::string& key, vehicle::HeadingMode fallback) {
-  const std::string def = fallback == vehicle::HeadingMode::kKinematic ? "kinematic" : "yaw_rate_state";
-  return m.choice(key, {"yaw_rate_state", "kinematic"}, def) == "kinematic" ? vehicle::HeadingMode::kKinematic
-                                                                             : vehicle::HeadingMode::kYawRateState;
+vehicle::HeadingMode headingMode(YamlMap& m, const std::string& key,
+                                 vehicle::HeadingMode fallback) {
+  const std::string def =
+      fallback == vehicle::HeadingMode::kKinematic ? "kinematic" : "yaw_rate_state";
+  return m.choice(key, {"yaw_rate_state", "kinematic"}, def) == "kinematic"
+             ? vehicle::HeadingMode::kKinematic
+             : vehicle::HeadingMode::kYawRateState;
 }
 
 vehicle::Integrator integrator(YamlMap& m, const std::string& key, vehicle::Integrator fallback) {
   const std::string def = fallback == vehicle::Integrator::kRk4 ? "rk4" : "euler";
-  return m.choice(key, {"euler", "rk4"}, def) == "rk4" ? vehicle::Integrator::kRk4 : vehicle::Integrator::kEuler;
+  return m.choice(key, {"euler", "rk4"}, def) == "rk4" ? vehicle::Integrator::kRk4
+                                                       : vehicle::Integrator::kEuler;
 }
 
 void readController(YamlMap& c, mpc::MpcSettings& s) {
@@ -83,19 +88,23 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.state_error_max = vec<6>(c, "state_error_max", s.state_error_max, 1e-6, 1e6);
   s.soft_state_bounds = c.boolean("soft_state_bounds", s.soft_state_bounds);
   s.slack_weight_linear = c.number("slack_weight_linear", 0.0, 1e9, s.slack_weight_linear);
-  s.slack_weight_quadratic = c.number("slack_weight_quadratic", 1e-9, 1e9, s.slack_weight_quadratic);
+  s.slack_weight_quadratic =
+      c.number("slack_weight_quadratic", 1e-9, 1e9, s.slack_weight_quadratic);
   s.lateral_accel_limit = c.boolean("lateral_accel_limit", s.lateral_accel_limit);
   s.lateral_accel_transient = c.boolean("lateral_accel_transient", s.lateral_accel_transient);
-  s.lateral_accel_max_mps2 = c.number("lateral_accel_max_mps2", 0.1, 20.0, s.lateral_accel_max_mps2);
+  s.lateral_accel_max_mps2 =
+      c.number("lateral_accel_max_mps2", 0.1, 20.0, s.lateral_accel_max_mps2);
   s.min_distance_m = c.number("min_distance_m", 0.0, 500.0, s.min_distance_m);
   s.headway_s = c.number("headway_s", 0.0, 10.0, s.headway_s);
   s.standstill_distance_m = c.number("standstill_distance_m", 0.0, 100.0, s.standstill_distance_m);
   s.lateral_clearance_m = c.number("lateral_clearance_m", 0.0, 10.0, s.lateral_clearance_m);
   s.distance_margin_m = c.number("distance_margin_m", 0.0, 10.0, s.distance_margin_m);
-  s.terminal_closing_time_s = c.number("terminal_closing_time_s", 0.0, 20.0, s.terminal_closing_time_s);
+  s.terminal_closing_time_s =
+      c.number("terminal_closing_time_s", 0.0, 20.0, s.terminal_closing_time_s);
   s.emergency_decel_mps2 = c.number("emergency_decel_mps2", 0.1, 10.0, s.emergency_decel_mps2);
   s.affine_residual = c.boolean("affine_residual", s.affine_residual);
-  s.prediction_substeps = static_cast<int>(c.integer("prediction_substeps", 1, 64, s.prediction_substeps));
+  s.prediction_substeps =
+      static_cast<int>(c.integer("prediction_substeps", 1, 64, s.prediction_substeps));
   s.warm_start = c.boolean("warm_start", s.warm_start);
   s.model.heading = headingMode(c, "heading", s.model.heading);
   s.model.integrator = integrator(c, "integrator", s.model.integrator);
@@ -140,8 +149,9 @@ double traverseTime(const reference::Path& path, const reference::SpeedProfile& 
   return t;
 }
 
-std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file, const std::string& scenario,
-                                 const std::string& variant, const ScenarioOverrides& ov) {
+std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file,
+                                 const std::string& scenario, const std::string& variant,
+                                 const ScenarioOverrides& ov) {
   YamlMap root(node, "", file);
   root.string("name");
   root.string("description", "");
@@ -149,7 +159,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   std::vector<sim::PlantKind> plants;
   if (root.has("plants")) {
     YAML::Node p = node["plants"];
-    if (!p.IsSequence() || p.size() == 0) root.fail("plants", "must be a non-empty list of bicycle / four_wheel");
+    if (!p.IsSequence() || p.size() == 0)
+      root.fail("plants", "must be a non-empty list of bicycle / four_wheel");
     for (std::size_t i = 0; i < p.size(); ++i) {
       const std::string v = p[i].IsScalar() ? p[i].Scalar() : "";
       if (v == "bicycle") {
@@ -157,7 +168,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
       } else if (v == "four_wheel") {
         plants.push_back(sim::PlantKind::kFourWheel);
       } else {
-        root.fail("plants[" + std::to_string(i) + "]", "= '" + v + "' is not allowed; allowed: bicycle, four_wheel");
+        root.fail("plants[" + std::to_string(i) + "]",
+                  "= '" + v + "' is not allowed; allowed: bicycle, four_wheel");
       }
     }
   }
@@ -168,9 +180,11 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   ScenarioRun base;
   base.scenario = scenario;
   base.variant = variant;
-  base.vehicle = vehicle::loadVehicleFile(resolveFile(root.string("vehicle", "vehicles/truck.yaml"), file));
+  base.vehicle =
+      vehicle::loadVehicleFile(resolveFile(root.string("vehicle", "vehicles/truck.yaml"), file));
   sim::RunSpec& spec = base.spec;
-  spec.seed = static_cast<std::uint64_t>(root.integer("seed", 0, std::numeric_limits<long>::max(), 1));
+  spec.seed =
+      static_cast<std::uint64_t>(root.integer("seed", 0, std::numeric_limits<long>::max(), 1));
   if (ov.seed >= 0) spec.seed = static_cast<std::uint64_t>(ov.seed);
 
   if (auto c = root.optionalMap("controller")) readController(*c, spec.controller);
@@ -185,9 +199,10 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
                                   "acceleration_feedforward") == "cruise_lookahead"
                             ? sim::LongitudinalInterface::kCruiseLookahead
                             : sim::LongitudinalInterface::kAccelerationFeedforward;
-    spec.prediction_tyres = p->choice("prediction_tyres", {"matched", "table_5_1"}, "matched") == "table_5_1"
-                                ? sim::PredictionTyres::kTable51
-                                : sim::PredictionTyres::kMatched;
+    spec.prediction_tyres =
+        p->choice("prediction_tyres", {"matched", "table_5_1"}, "matched") == "table_5_1"
+            ? sim::PredictionTyres::kTable51
+            : sim::PredictionTyres::kMatched;
     p->finish();
   }
   if (auto i = root.optionalMap("initial")) {
@@ -196,14 +211,16 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   }
   if (auto n = root.optionalMap("noise")) {
     spec.position_noise_std_m = n->number("position_std_m", 0.0, 10.0, 0.0);
-    spec.odometry_kalman = n->choice("estimator", {"none", "odometry_kalman"}, "none") == "odometry_kalman";
+    spec.odometry_kalman =
+        n->choice("estimator", {"none", "odometry_kalman"}, "none") == "odometry_kalman";
     spec.odometry_std_mps = n->number("odometry_std_mps", 0.0, 5.0, spec.odometry_std_mps);
     n->finish();
   }
   spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);
   spec.retime_threshold_m = root.number("retime_threshold_m", 0.0, 100.0, spec.retime_threshold_m);
   spec.vehicles_prediction_scripted =
-      root.choice("vehicle_prediction", {"constant_velocity", "scripted"}, "constant_velocity") == "scripted";
+      root.choice("vehicle_prediction", {"constant_velocity", "scripted"}, "constant_velocity") ==
+      "scripted";
   {
     int k = 0;
     for (auto& v : root.maps("vehicles")) spec.vehicles.push_back(readVehicle(v, k++));
@@ -211,11 +228,13 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
 
   // Speed first: a lane change's geometry depends on it.
   YamlMap speed = root.map("speed");
-  const std::string profile_kind = speed.choice("profile", {"constant", "curve", "road"}, "constant");
+  const std::string profile_kind =
+      speed.choice("profile", {"constant", "curve", "road"}, "constant");
   const double v_cruise = speed.number("speed_mps", 0.1, 60.0, 10.0);
 
   YamlMap road = root.map("road");
-  const std::string type = road.choice("type", {"straight", "lane_change", "turn", "csv"}, "straight");
+  const std::string type =
+      road.choice("type", {"straight", "lane_change", "turn", "csv"}, "straight");
   base.road_type = type;
   reference::Path path;
   std::vector<double> limit_s, limit_v;
@@ -246,7 +265,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
     // A drivable reference: map centre lines can bend more sharply than the truck can steer
     // (kappa_max = tan(delta_max) / L). Unless told otherwise, the smoothing is increased in
     // steps of 25 % until max |kappa| <= 0.9 kappa_max; the residual to the map is reported.
-    const double kappa_truck = std::tan(spec.controller.steer_max_rad) / base.vehicle.chassis.wheelbase();
+    const double kappa_truck =
+        std::tan(spec.controller.steer_max_rad) / base.vehicle.chassis.wheelbase();
     const double kappa_cap = road.number("max_curvature_1pm", 0.0, 10.0, 0.9 * kappa_truck);
     const std::string csv = resolveFile(road.string("file"), file);
     reference::Road r = reference::loadRoad(csv, o);
@@ -275,12 +295,14 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
     cs.v_curve_mps = speed.number("curve_speed_mps", 0.1, 60.0, cs.v_curve_mps);
     cs.a_max_mps2 = speed.number("max_accel_mps2", 0.01, 10.0, cs.a_max_mps2);
     cs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, cs.jerk_max_mps3);
-    if (path.manoeuvreBegin() < 0.0) speed.fail("profile", "= 'curve' needs a road with a curve (type: turn)");
+    if (path.manoeuvreBegin() < 0.0)
+      speed.fail("profile", "= 'curve' needs a road with a curve (type: turn)");
     profile = reference::curveSpeedProfile(path, cs);
   } else if (profile_kind == "road") {
     reference::RoadSpeedSpec rs;
     rs.speed_limit_mps = speed.number("speed_limit_mps", 0.1, 60.0, v_cruise);
-    rs.lateral_accel_max_mps2 = speed.number("max_lateral_accel_mps2", 0.1, 10.0, rs.lateral_accel_max_mps2);
+    rs.lateral_accel_max_mps2 =
+        speed.number("max_lateral_accel_mps2", 0.1, 10.0, rs.lateral_accel_max_mps2);
     rs.accel_max_mps2 = speed.number("max_accel_mps2", 0.01, 10.0, rs.accel_max_mps2);
     rs.decel_max_mps2 = speed.number("max_decel_mps2", 0.01, 10.0, rs.decel_max_mps2);
     rs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, rs.jerk_max_mps3);
@@ -298,16 +320,19 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   ro.dt_s = spec.controller.dt_s;
   ro.steering = reference::SteeringReference::kDynamicSteadyState;
   if (auto r = root.optionalMap("reference")) {
-    ro.steering = r->choice("steering", {"kinematic", "dynamic_steady_state"}, "dynamic_steady_state") == "kinematic"
+    ro.steering = r->choice("steering", {"kinematic", "dynamic_steady_state"},
+                            "dynamic_steady_state") == "kinematic"
                       ? reference::SteeringReference::kKinematic
                       : reference::SteeringReference::kDynamicSteadyState;
-    ro.heading = r->choice("heading", {"waypoint_chord", "path_tangent"}, "waypoint_chord") == "waypoint_chord"
+    ro.heading = r->choice("heading", {"waypoint_chord", "path_tangent"}, "waypoint_chord") ==
+                         "waypoint_chord"
                      ? reference::HeadingReference::kWaypointChord
                      : reference::HeadingReference::kPathTangent;
     r->finish();
   }
   // duration_s: a number, or `auto` = the time to drive the whole road.
-  if (node["duration_s"] && node["duration_s"].IsScalar() && node["duration_s"].Scalar() == "auto") {
+  if (node["duration_s"] && node["duration_s"].IsScalar() &&
+      node["duration_s"].Scalar() == "auto") {
     root.string("duration_s");
     spec.duration_s = std::floor(traverseTime(path, profile) / ro.dt_s) * ro.dt_s;
   } else {
@@ -321,8 +346,9 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   for (auto p : plants) {
     ScenarioRun r = base;
     r.spec.plant = p;
-    r.trajectory = reference::makeTrajectory(path, profile, sim::predictionParams(base.vehicle, p, spec.prediction_tyres),
-                                             ro, spec.duration_s, spec.controller.horizon);
+    r.trajectory = reference::makeTrajectory(
+        path, profile, sim::predictionParams(base.vehicle, p, spec.prediction_tyres), ro,
+        spec.duration_s, spec.controller.horizon);
     r.spec.name = scenario + (variant.empty() ? "" : "/" + variant) + "/" + sim::toString(p);
     runs.push_back(std::move(r));
   }
@@ -334,7 +360,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
 // Names become folder names and command-line arguments: letters, digits, '_', '-', '.' only.
 static void checkName(const std::string& file, const std::string& field, const std::string& name) {
   bool ok = !name.empty() && name != "." && name != "..";
-  for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
+  for (char c : name)
+    ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
   if (!ok) {
     throw std::invalid_argument(file + ": field '" + field + "' = '" + name +
                                 "' is not allowed; allowed: letters, digits, '_', '-', '.'");
@@ -354,7 +381,8 @@ ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& 
   const YAML::Node variants = node["variants"];
   if (!variants) {
     if (!ov.variant.empty()) {
-      throw std::invalid_argument(path + ": --variant '" + ov.variant + "' given, but the file has no variants");
+      throw std::invalid_argument(path + ": --variant '" + ov.variant +
+                                  "' given, but the file has no variants");
     }
     out.runs = resolve(node, path, out.name, "", ov);
     return out;
@@ -366,7 +394,8 @@ ScenarioFile loadScenarioFile(const std::string& path, const ScenarioOverrides& 
   for (std::size_t i = 0; i < variants.size(); ++i) {
     const std::string where = "variants[" + std::to_string(i) + "]";
     if (!variants[i].IsMap() || !variants[i]["name"] || !variants[i]["name"].IsScalar()) {
-      throw std::invalid_argument(path + ": field '" + where + ".name' is missing (every variant needs a name)");
+      throw std::invalid_argument(path + ": field '" + where +
+                                  ".name' is missing (every variant needs a name)");
     }
     const std::string vname = variants[i]["name"].Scalar();
     checkName(path, where + ".name", vname);

@@ -21,16 +21,20 @@ double microseconds(Clock::time_point a, Clock::time_point b) {
 }
 
 void require(bool ok, const std::string& field, const std::string& allowed) {
-  if (!ok) throw std::invalid_argument("mpc setting '" + field + "' is not allowed; allowed: " + allowed);
+  if (!ok)
+    throw std::invalid_argument("mpc setting '" + field + "' is not allowed; allowed: " + allowed);
 }
 
 }  // namespace
 
 const char* toString(MpcStatus s) noexcept {
   switch (s) {
-    case MpcStatus::kOptimal: return "optimal";
-    case MpcStatus::kFallback: return "fallback";
-    case MpcStatus::kInvalidInput: return "invalid_input";
+    case MpcStatus::kOptimal:
+      return "optimal";
+    case MpcStatus::kFallback:
+      return "fallback";
+    case MpcStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -38,31 +42,48 @@ const char* toString(MpcStatus s) noexcept {
 void MpcSettings::validate() const {
   require(horizon >= 1 && horizon <= 200, "horizon", "an integer in [1, 200]");
   require(std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 1.0, "dt_s", "(0, 1] s");
-  require(q_diag.allFinite() && (q_diag.array() >= 0.0).all(), "q_diag", "finite, >= 0 (Q positive semidefinite)");
-  require(qf_diag.allFinite() && (qf_diag.array() >= 0.0).all(), "qf_diag", "finite, >= 0 (Q_f positive semidefinite)");
-  require(r_diag.allFinite() && (r_diag.array() > 0.0).all(), "r_diag", "finite, > 0 (R positive definite)");
-  require(rate_weight_diag.allFinite() && (rate_weight_diag.array() >= 0.0).all(), "rate_weight_diag",
-          "finite, >= 0");
-  require(std::isfinite(accel_min_mps2) && std::isfinite(accel_max_mps2) && accel_min_mps2 < accel_max_mps2,
+  require(q_diag.allFinite() && (q_diag.array() >= 0.0).all(), "q_diag",
+          "finite, >= 0 (Q positive semidefinite)");
+  require(qf_diag.allFinite() && (qf_diag.array() >= 0.0).all(), "qf_diag",
+          "finite, >= 0 (Q_f positive semidefinite)");
+  require(r_diag.allFinite() && (r_diag.array() > 0.0).all(), "r_diag",
+          "finite, > 0 (R positive definite)");
+  require(rate_weight_diag.allFinite() && (rate_weight_diag.array() >= 0.0).all(),
+          "rate_weight_diag", "finite, >= 0");
+  require(std::isfinite(accel_min_mps2) && std::isfinite(accel_max_mps2) &&
+              accel_min_mps2 < accel_max_mps2,
           "accel_min_mps2/accel_max_mps2", "finite with accel_min_mps2 < accel_max_mps2");
-  require(accel_min_mps2 <= 0.0 && accel_max_mps2 >= 0.0, "accel_min_mps2/accel_max_mps2", "an interval containing 0");
-  require(std::isfinite(steer_max_rad) && steer_max_rad > 0.0 && steer_max_rad < 1.5, "steer_max_rad", "(0, 1.5) rad");
+  require(accel_min_mps2 <= 0.0 && accel_max_mps2 >= 0.0, "accel_min_mps2/accel_max_mps2",
+          "an interval containing 0");
+  require(std::isfinite(steer_max_rad) && steer_max_rad > 0.0 && steer_max_rad < 1.5,
+          "steer_max_rad", "(0, 1.5) rad");
   require(std::isfinite(jerk_max_mps3) && jerk_max_mps3 > 0.0, "jerk_max_mps3", "> 0");
-  require(std::isfinite(steer_rate_max_rad_s) && steer_rate_max_rad_s > 0.0, "steer_rate_max_rad_s", "> 0");
-  require(state_error_max.allFinite() && (state_error_max.array() > 0.0).all(), "state_error_max", "finite, > 0");
-  require(std::isfinite(slack_weight_linear) && slack_weight_linear >= 0.0, "slack_weight_linear", ">= 0");
-  require(std::isfinite(slack_weight_quadratic) && slack_weight_quadratic > 0.0, "slack_weight_quadratic", "> 0");
-  require(std::isfinite(lateral_accel_max_mps2) && lateral_accel_max_mps2 > 0.0, "lateral_accel_max_mps2", "> 0");
+  require(std::isfinite(steer_rate_max_rad_s) && steer_rate_max_rad_s > 0.0, "steer_rate_max_rad_s",
+          "> 0");
+  require(state_error_max.allFinite() && (state_error_max.array() > 0.0).all(), "state_error_max",
+          "finite, > 0");
+  require(std::isfinite(slack_weight_linear) && slack_weight_linear >= 0.0, "slack_weight_linear",
+          ">= 0");
+  require(std::isfinite(slack_weight_quadratic) && slack_weight_quadratic > 0.0,
+          "slack_weight_quadratic", "> 0");
+  require(std::isfinite(lateral_accel_max_mps2) && lateral_accel_max_mps2 > 0.0,
+          "lateral_accel_max_mps2", "> 0");
   require(std::isfinite(min_distance_m) && min_distance_m >= 0.0, "min_distance_m", ">= 0 m");
   require(std::isfinite(headway_s) && headway_s >= 0.0, "headway_s", ">= 0 s");
-  require(std::isfinite(standstill_distance_m) && standstill_distance_m >= 0.0, "standstill_distance_m", ">= 0 m");
-  require(std::isfinite(lateral_clearance_m) && lateral_clearance_m >= 0.0, "lateral_clearance_m", ">= 0 m");
-  require(std::isfinite(distance_margin_m) && distance_margin_m >= 0.0, "distance_margin_m", ">= 0 m");
-  require(std::isfinite(terminal_closing_time_s) && terminal_closing_time_s >= 0.0, "terminal_closing_time_s", ">= 0 s");
+  require(std::isfinite(standstill_distance_m) && standstill_distance_m >= 0.0,
+          "standstill_distance_m", ">= 0 m");
+  require(std::isfinite(lateral_clearance_m) && lateral_clearance_m >= 0.0, "lateral_clearance_m",
+          ">= 0 m");
+  require(std::isfinite(distance_margin_m) && distance_margin_m >= 0.0, "distance_margin_m",
+          ">= 0 m");
+  require(std::isfinite(terminal_closing_time_s) && terminal_closing_time_s >= 0.0,
+          "terminal_closing_time_s", ">= 0 s");
   require(max_vehicles >= 0 && max_vehicles <= 16, "max_vehicles", "an integer in [0, 16]");
-  require(std::isfinite(emergency_decel_mps2) && emergency_decel_mps2 > 0.0 && emergency_decel_mps2 <= -accel_min_mps2,
+  require(std::isfinite(emergency_decel_mps2) && emergency_decel_mps2 > 0.0 &&
+              emergency_decel_mps2 <= -accel_min_mps2,
           "emergency_decel_mps2",
-          "(0, -accel_min_mps2]: a fallback below the QP's own acceleration bound would make every later "
+          "(0, -accel_min_mps2]: a fallback below the QP's own acceleration bound would make every "
+          "later "
           "QP infeasible through the first-step rate limit");
   require(prediction_substeps >= 1 && prediction_substeps <= 64 &&
               (prediction_substeps & (prediction_substeps - 1)) == 0,
@@ -95,7 +116,8 @@ struct MpcController::Workspace {
                           int begin, int steps, int per_step) {
       for (int k = 0; k < steps; ++k) {
         const int from = k + 1 < steps ? k + 1 : k;
-        for (int j = 0; j < per_step; ++j) dst[begin + per_step * k + j] = src[begin + per_step * from + j];
+        for (int j = 0; j < per_step; ++j)
+          dst[begin + per_step * k + j] = src[begin + per_step * from + j];
       }
     };
     shiftBlock(prev.bounds, warm.bounds, 0, H, kNumInputs);
@@ -133,7 +155,8 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
   w.e.setZero(kNumStates * H);
   w.qbar.resize(kNumStates * H);
   for (int i = 0; i < H; ++i) {
-    w.qbar.segment<kNumStates>(kNumStates * i) = (i == H - 1) ? settings_.qf_diag : settings_.q_diag;
+    w.qbar.segment<kNumStates>(kNumStates * i) =
+        (i == H - 1) ? settings_.qf_diag : settings_.q_diag;
   }
   w.prev_pred.assign(H + 1, State::Zero());
   auto& q = w.qp;
@@ -165,13 +188,25 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
 
 MpcController::~MpcController() = default;
 
-int MpcController::numQpVariables() const { return ws_->n; }
-int MpcController::numQpRows() const { return ws_->m; }
-const qp::QpProblem& MpcController::lastQp() const { return ws_->qp; }
-const Eigen::MatrixXd& MpcController::predictionMatrix() const { return ws_->Gamma; }
-const Eigen::VectorXd& MpcController::freeResponse() const { return ws_->e; }
+int MpcController::numQpVariables() const {
+  return ws_->n;
+}
+int MpcController::numQpRows() const {
+  return ws_->m;
+}
+const qp::QpProblem& MpcController::lastQp() const {
+  return ws_->qp;
+}
+const Eigen::MatrixXd& MpcController::predictionMatrix() const {
+  return ws_->Gamma;
+}
+const Eigen::VectorXd& MpcController::freeResponse() const {
+  return ws_->e;
+}
 
-void MpcController::reset() noexcept { ws_->have_prev = false; }
+void MpcController::reset() noexcept {
+  ws_->have_prev = false;
+}
 
 void MpcController::applyFallback(MpcStatus status) noexcept {
   // Safe fallback: brake towards the emergency deceleration at the jerk limit, and keep the
@@ -180,7 +215,8 @@ void MpcController::applyFallback(MpcStatus status) noexcept {
   const Input prev = result_.u;
   const double da = s.jerk_max_mps3 * s.dt_s, dd = s.steer_rate_max_rad_s * s.dt_s;
   const double prev_a = std::isfinite(prev[kAccel]) ? prev[kAccel] : 0.0;
-  double steer = ws_->have_prev && result_.u_pred.size() > 1 ? result_.u_pred[1][kSteer] : prev[kSteer];
+  double steer =
+      ws_->have_prev && result_.u_pred.size() > 1 ? result_.u_pred[1][kSteer] : prev[kSteer];
   if (!std::isfinite(steer)) steer = 0.0;
   const double prev_steer = std::isfinite(prev[kSteer]) ? prev[kSteer] : 0.0;
   steer = std::clamp(steer, prev_steer - dd, prev_steer + dd);
@@ -189,7 +225,8 @@ void MpcController::applyFallback(MpcStatus status) noexcept {
   result_.status = status;
   result_.fallback = true;
   // Shift the previous plan so that a following fallback keeps steering along it.
-  for (std::size_t i = 0; i + 1 < result_.u_pred.size(); ++i) result_.u_pred[i] = result_.u_pred[i + 1];
+  for (std::size_t i = 0; i + 1 < result_.u_pred.size(); ++i)
+    result_.u_pred[i] = result_.u_pred[i + 1];
 }
 
 const MpcResult& MpcController::step(const MpcInput& in) noexcept {
@@ -206,8 +243,9 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   result_.timing = MpcTiming{};
 
   // Input checks: sizes and finiteness (never trust the caller in the loop).
-  bool ok = static_cast<int>(in.z_ref.size()) >= H + 1 && static_cast<int>(in.u_ref.size()) >= H + 1 &&
-            in.z0.allFinite() && in.u_prev.allFinite();
+  bool ok = static_cast<int>(in.z_ref.size()) >= H + 1 &&
+            static_cast<int>(in.u_ref.size()) >= H + 1 && in.z0.allFinite() &&
+            in.u_prev.allFinite();
   for (int i = 0; ok && i <= H; ++i) ok = in.z_ref[i].allFinite() && in.u_ref[i].allFinite();
   for (std::size_t v = 0; ok && v < in.vehicles.size(); ++v) {
     const auto& o = in.vehicles[v];
@@ -259,8 +297,9 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   }
   const auto t1 = Clock::now();
 
-  // 2. Condense: z~_{k+1} = A_k z~_k + B_k u~_k + c_k  ->  z~ = Gamma u~ + e  (block rows k = 1..H),
-  // in fixed-size 6x2 blocks (block (k, j) = A_{k-1} block (k-1, j), block (k, k-1) = B_{k-1}).
+  // 2. Condense: z~_{k+1} = A_k z~_k + B_k u~_k + c_k  ->  z~ = Gamma u~ + e  (block rows k
+  // = 1..H), in fixed-size 6x2 blocks (block (k, j) = A_{k-1} block (k-1, j), block (k, k-1) =
+  // B_{k-1}).
   State zt0 = in.z0 - in.z_ref[0];
   zt0[kPsi] = wrapAngle(zt0[kPsi]);
   using Block = Eigen::Matrix<double, kNumStates, kNumInputs>;
@@ -286,7 +325,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     for (int m = H; m >= j + 1; --m) {
       const int r = kNumStates * (m - 1);
       if (m < H) S = (w.Ad[m].transpose() * S).eval();
-      S.noalias() += w.qbar.segment<kNumStates>(r).asDiagonal() * w.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j);
+      S.noalias() += w.qbar.segment<kNumStates>(r).asDiagonal() *
+                     w.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j);
       const int i = m - 1;  // H_ij = 2 B_i' S_{i+1}
       Eigen::Matrix2d hij = 2.0 * w.Bd[i].transpose() * S;
       if (i == j) {
@@ -304,14 +344,16 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       const int r = kNumStates * (m - 1);
       if (m < H) lambda = (w.Ad[m].transpose() * lambda).eval();
       lambda += w.qbar.segment<kNumStates>(r).cwiseProduct(w.e.segment<kNumStates>(r));
-      q.f.segment<kNumInputs>(kNumInputs * (m - 1)).noalias() = 2.0 * w.Bd[m - 1].transpose() * lambda;
+      q.f.segment<kNumInputs>(kNumInputs * (m - 1)).noalias() =
+          2.0 * w.Bd[m - 1].transpose() * lambda;
     }
   }
   // Input-change weight: H += 2 D' R_d D, f += 2 D' R_d d with (D u~)_i = u~_i - u~_{i-1} and
   // d_i = u_ref,i - u_ref,i-1 (d_0 = u_ref,0 - u_prev).
   if ((s.rate_weight_diag.array() > 0.0).any()) {
     for (int i = 0; i < H; ++i) {
-      const Input d = i == 0 ? Input(in.u_ref[0] - in.u_prev) : Input(in.u_ref[i] - in.u_ref[i - 1]);
+      const Input d =
+          i == 0 ? Input(in.u_ref[0] - in.u_prev) : Input(in.u_ref[i] - in.u_ref[i - 1]);
       const Input rd = s.rate_weight_diag.cwiseProduct(d);
       for (int j = 0; j < kNumInputs; ++j) {
         const int a = kNumInputs * i + j;
@@ -341,7 +383,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   // Input rates (eq. 3.19-3.21), the first relative to the input applied last.
   const Input rate(s.jerk_max_mps3 * dt, s.steer_rate_max_rad_s * dt);
   for (int i = 0; i < H; ++i) {
-    const Input shift = i == 0 ? Input(in.u_prev - in.u_ref[0]) : Input(in.u_ref[i - 1] - in.u_ref[i]);
+    const Input shift =
+        i == 0 ? Input(in.u_prev - in.u_ref[0]) : Input(in.u_ref[i - 1] - in.u_ref[i]);
     for (int j = 0; j < kNumInputs; ++j) {
       const int r = w.row_rate + kNumInputs * i + j;
       q.l_c(r) = shift[j] - rate[j];
@@ -377,7 +420,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     const double transient = s.lateral_accel_transient ? 1.0 : 0.0;
     Eigen::Matrix<double, 1, kNumStates> gz = transient * w.Ac[i].row(kVy) + vx * w.Ac[i].row(kPsi);
     gz(kVx) += w.fc[i][kPsi];
-    const Eigen::Matrix<double, 1, kNumInputs> gu = transient * w.Bc[i].row(kVy) + vx * w.Bc[i].row(kPsi);
+    const Eigen::Matrix<double, 1, kNumInputs> gu =
+        transient * w.Bc[i].row(kVy) + vx * w.Bc[i].row(kPsi);
     double a0 = vx * w.fc[i][kPsi];
     auto row_up = q.C.row(r_up);
     if (i == 0) {
@@ -432,7 +476,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
         p = o.predicted_xy[k];
       } else {
         p = Eigen::Vector2d(o.x_m, o.y_m) +
-            (k * dt * o.speed_mps) * Eigen::Vector2d(std::cos(o.heading_rad), std::sin(o.heading_rad));
+            (k * dt * o.speed_mps) *
+                Eigen::Vector2d(std::cos(o.heading_rad), std::sin(o.heading_rad));
       }
       // The frame of eq. 3.30 is turned by the reference heading (the lane's direction), not by
       // our own predicted heading: a heading that moves with the plan would couple steering into
@@ -441,7 +486,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       const double cpsi = std::cos(in.z_ref[k][kPsi]), spsi = std::sin(in.z_ref[k][kPsi]);
       const double dx = p.x() - pose[kX], dy = p.y() - pose[kY];
       const double y_rel = -spsi * dx + cpsi * dy;
-      const bool overlaps = std::abs(y_rel) < 0.5 * o.width_m + own_half_width + s.lateral_clearance_m;
+      const bool overlaps =
+          std::abs(y_rel) < 0.5 * o.width_m + own_half_width + s.lateral_clearance_m;
       if (!(ahead && overlaps)) continue;
       constrained = true;
       // gap_k = [c s] (P - Xref_k - z~_k,XY);  rows: gap_k >= d_min and gap_k - h v_k >= r_safe.
@@ -450,7 +496,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       const double gap_ref = cpsi * (p.x() - zr[kX]) + spsi * (p.y() - zr[kY]);
       const double gap_free = gap_ref - (cpsi * w.e(gr + kX) + spsi * w.e(gr + kY));
       auto row1 = q.C.row(r1).head(kNumInputs * k);
-      row1.noalias() = -cpsi * w.Gamma.row(gr + kX).head(kNumInputs * k) - spsi * w.Gamma.row(gr + kY).head(kNumInputs * k);
+      row1.noalias() = -cpsi * w.Gamma.row(gr + kX).head(kNumInputs * k) -
+                       spsi * w.Gamma.row(gr + kY).head(kNumInputs * k);
       auto row2 = q.C.row(r2).head(kNumInputs * k);
       row2.noalias() = row1 - s.headway_s * w.Gamma.row(gr + kVx).head(kNumInputs * k);
       // The first predicted gap is fixed by the present state (the inputs move it by O(T_s^2)
@@ -460,7 +507,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
       const double margin = s.distance_margin_m;
       if (imposed) q.l_c(r1) = s.min_distance_m + margin - gap_free;
       if (imposed) {
-        q.l_c(r2) = s.standstill_distance_m + margin + s.headway_s * (zr[kVx] + w.e(gr + kVx)) - gap_free;
+        q.l_c(r2) =
+            s.standstill_distance_m + margin + s.headway_s * (zr[kVx] + w.e(gr + kVx)) - gap_free;
       }
       if (k == H) {
         // Terminal condition for recursive feasibility: whatever closing speed is left at the end
@@ -468,8 +516,10 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
         // gap_H - T_term (v_H - v_P) >= d_min + margin.
         const double vp = o.speed_mps * std::cos(o.heading_rad - in.z_ref[k][kPsi]);
         auto row3 = q.C.row(r3).head(kNumInputs * k);
-        row3.noalias() = row1 - s.terminal_closing_time_s * w.Gamma.row(gr + kVx).head(kNumInputs * k);
-        q.l_c(r3) = s.min_distance_m + margin - gap_free + s.terminal_closing_time_s * (zr[kVx] + w.e(gr + kVx) - vp);
+        row3.noalias() =
+            row1 - s.terminal_closing_time_s * w.Gamma.row(gr + kVx).head(kNumInputs * k);
+        q.l_c(r3) = s.min_distance_m + margin - gap_free +
+                    s.terminal_closing_time_s * (zr[kVx] + w.e(gr + kVx) - vp);
       }
     }
     if (constrained) {
@@ -501,7 +551,8 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   // 5. Unpack: u* = u~_0 + u_ref,0, predicted trajectory, diagnostics.
   result_.status = MpcStatus::kOptimal;
   result_.objective = r.objective;
-  for (int i = 0; i < H; ++i) result_.u_pred[i] = r.x.segment<kNumInputs>(kNumInputs * i) + in.u_ref[i];
+  for (int i = 0; i < H; ++i)
+    result_.u_pred[i] = r.x.segment<kNumInputs>(kNumInputs * i) + in.u_ref[i];
   result_.u = result_.u_pred[0];
   result_.z_pred[0] = in.z0;
   for (int k = 1; k <= H; ++k) {

@@ -14,7 +14,8 @@ namespace truckmpc::sim {
 namespace {
 
 void require(bool ok, const std::string& field, const std::string& allowed) {
-  if (!ok) throw std::invalid_argument("run setting '" + field + "' is not allowed; allowed: " + allowed);
+  if (!ok)
+    throw std::invalid_argument("run setting '" + field + "' is not allowed; allowed: " + allowed);
 }
 
 // The plant behind one interface: advance by one control period under a held command.
@@ -23,7 +24,8 @@ class Plant {
   virtual ~Plant() = default;
   virtual void reset(const State& z0) = 0;
   /// Advances by dt under u; returns the extreme true accelerations seen during the period.
-  virtual void advance(const Input& u, double dt, double& max_abs_lat, double& max_abs_long) noexcept = 0;
+  virtual void advance(const Input& u, double dt, double& max_abs_lat,
+                       double& max_abs_long) noexcept = 0;
   virtual const State& state() const noexcept = 0;
   virtual double lateralAccel() const noexcept = 0;
   virtual double longAccel() const noexcept = 0;
@@ -107,7 +109,9 @@ class FourWheel final : public Plant {
   }
   const State& state() const noexcept override { return plant_.state(); }
   double lateralAccel() const noexcept override { return plant_.diagnostics().lateral_accel_mps2; }
-  double longAccel() const noexcept override { return plant_.diagnostics().longitudinal_accel_mps2; }
+  double longAccel() const noexcept override {
+    return plant_.diagnostics().longitudinal_accel_mps2;
+  }
   int gear() const noexcept override { return plant_.gear(); }
 
  private:
@@ -123,10 +127,12 @@ class FourWheel final : public Plant {
     const auto& c = p.chassis;
     const State& z = plant_.state();
     const double vx = z[kVx];
-    const double resist = 0.5 * c.drag_coefficient * c.frontal_area_m2 * c.air_density_kg_m3 * vx * std::abs(vx) +
-                          c.rolling_resistance_coeff * c.mass_kg * kGravity * std::clamp(vx / 0.1, -1.0, 1.0);
+    const double resist =
+        0.5 * c.drag_coefficient * c.frontal_area_m2 * c.air_density_kg_m3 * vx * std::abs(vx) +
+        c.rolling_resistance_coeff * c.mass_kg * kGravity * std::clamp(vx / 0.1, -1.0, 1.0);
     // Wheel inertia: four wheels spun up with the chassis.
-    const double mass = c.mass_kg + 4.0 * p.wheel.inertia_kgm2 / (p.wheel.radius_m * p.wheel.radius_m);
+    const double mass =
+        c.mass_kg + 4.0 * p.wheel.inertia_kgm2 / (p.wheel.radius_m * p.wheel.radius_m);
     const double torque_ff = (mass * a + resist) * p.wheel.radius_m;
     const vehicle::Pedals fb = cruise_.update(v_plan, vx, h);
     const double fb_pedal = fb.throttle - fb.brake;
@@ -151,47 +157,61 @@ class FourWheel final : public Plant {
 };
 
 // Smooth 0 -> 1 over [0, 1] (cosine), and its derivative.
-double cosineStep(double x) { return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : 0.5 - 0.5 * std::cos(kPi * x)); }
-double cosineStepRate(double x) { return (x <= 0.0 || x >= 1.0) ? 0.0 : 0.5 * kPi * std::sin(kPi * x); }
+double cosineStep(double x) {
+  return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : 0.5 - 0.5 * std::cos(kPi * x));
+}
+double cosineStepRate(double x) {
+  return (x <= 0.0 || x >= 1.0) ? 0.0 : 0.5 * kPi * std::sin(kPi * x);
+}
 
 }  // namespace
 
-const char* toString(PlantKind p) noexcept { return p == PlantKind::kBicycle ? "bicycle" : "four_wheel"; }
-const char* toString(LongitudinalInterface i) noexcept {
-  return i == LongitudinalInterface::kCruiseLookahead ? "cruise_lookahead" : "acceleration_feedforward";
+const char* toString(PlantKind p) noexcept {
+  return p == PlantKind::kBicycle ? "bicycle" : "four_wheel";
 }
-const char* toString(PredictionTyres t) noexcept { return t == PredictionTyres::kMatched ? "matched" : "table_5_1"; }
+const char* toString(LongitudinalInterface i) noexcept {
+  return i == LongitudinalInterface::kCruiseLookahead ? "cruise_lookahead"
+                                                      : "acceleration_feedforward";
+}
+const char* toString(PredictionTyres t) noexcept {
+  return t == PredictionTyres::kMatched ? "matched" : "table_5_1";
+}
 
 void RunSpec::validate() const {
-  require(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 3600.0, "duration_s", "(0, 3600] s");
-  require(std::isfinite(bicycle_dt_s) && bicycle_dt_s > 0.0 && bicycle_dt_s <= controller.dt_s, "bicycle_dt_s",
-          "(0, controller dt_s]");
-  require(std::isfinite(cruise_lookahead_s) && cruise_lookahead_s > 0.0 && cruise_lookahead_s <= 5.0,
-          "cruise_lookahead_s", "(0, 5] s");
+  require(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 3600.0, "duration_s",
+          "(0, 3600] s");
+  require(std::isfinite(bicycle_dt_s) && bicycle_dt_s > 0.0 && bicycle_dt_s <= controller.dt_s,
+          "bicycle_dt_s", "(0, controller dt_s]");
+  require(
+      std::isfinite(cruise_lookahead_s) && cruise_lookahead_s > 0.0 && cruise_lookahead_s <= 5.0,
+      "cruise_lookahead_s", "(0, 5] s");
   require(std::isfinite(steering_actuator_rate_rad_s) && steering_actuator_rate_rad_s >= 0.0,
           "steering_actuator_rate_rad_s", ">= 0 rad/s (0: ideal actuator)");
-  require(std::isfinite(position_noise_std_m) && position_noise_std_m >= 0.0 && position_noise_std_m <= 10.0,
+  require(std::isfinite(position_noise_std_m) && position_noise_std_m >= 0.0 &&
+              position_noise_std_m <= 10.0,
           "position_noise_std_m", "[0, 10] m");
-  require(std::isfinite(retime_threshold_m) && retime_threshold_m >= 0.0 && retime_threshold_m <= 100.0,
-          "retime_threshold_m", "[0, 100] m");
+  require(
+      std::isfinite(retime_threshold_m) && retime_threshold_m >= 0.0 && retime_threshold_m <= 100.0,
+      "retime_threshold_m", "[0, 100] m");
   require(std::isfinite(odometry_std_mps) && odometry_std_mps >= 0.0 && odometry_std_mps <= 5.0,
           "odometry_std_mps", "[0, 5] m/s");
   require(std::isfinite(initial_lateral_offset_m) && std::abs(initial_lateral_offset_m) <= 20.0,
           "initial_lateral_offset_m", "[-20, 20] m");
   for (const auto& v : vehicles) {
-    require(std::isfinite(v.x_m) && std::isfinite(v.y_m) && std::isfinite(v.heading_rad), "vehicles." + v.name,
-            "finite position and heading");
-    require(std::isfinite(v.speed_mps) && v.speed_mps >= 0.0, "vehicles." + v.name + ".speed_mps", ">= 0 m/s");
-    require(std::isfinite(v.width_m) && v.width_m > 0.0 && v.width_m < 5.0, "vehicles." + v.name + ".width_m",
-            "(0, 5) m");
+    require(std::isfinite(v.x_m) && std::isfinite(v.y_m) && std::isfinite(v.heading_rad),
+            "vehicles." + v.name, "finite position and heading");
+    require(std::isfinite(v.speed_mps) && v.speed_mps >= 0.0, "vehicles." + v.name + ".speed_mps",
+            ">= 0 m/s");
+    require(std::isfinite(v.width_m) && v.width_m > 0.0 && v.width_m < 5.0,
+            "vehicles." + v.name + ".width_m", "(0, 5) m");
     for (const auto& c : v.speed_changes) {
-      require(std::isfinite(c.t_s) && c.t_s >= 0.0 && std::isfinite(c.speed_mps) && c.speed_mps >= 0.0 &&
-                  std::isfinite(c.accel_mps2) && c.accel_mps2 > 0.0,
+      require(std::isfinite(c.t_s) && c.t_s >= 0.0 && std::isfinite(c.speed_mps) &&
+                  c.speed_mps >= 0.0 && std::isfinite(c.accel_mps2) && c.accel_mps2 > 0.0,
               "vehicles." + v.name + ".speed_changes", "t_s >= 0, speed_mps >= 0, accel_mps2 > 0");
     }
     for (const auto& l : v.lane_shifts) {
-      require(std::isfinite(l.t_s) && l.t_s >= 0.0 && std::isfinite(l.offset_m) && std::isfinite(l.duration_s) &&
-                  l.duration_s > 0.0,
+      require(std::isfinite(l.t_s) && l.t_s >= 0.0 && std::isfinite(l.offset_m) &&
+                  std::isfinite(l.duration_s) && l.duration_s > 0.0,
               "vehicles." + v.name + ".lane_changes", "t_s >= 0, finite offset_m, duration_s > 0");
     }
   }
@@ -264,12 +284,14 @@ RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s) {
     if (r.in_manoeuvre) accumulate(m.manoeuvre, r);
     m.speed_error_max_mps = std::max(m.speed_error_max_mps, std::abs(r.z[kVx] - r.z_ref[kVx]));
     if (i > 0) {
-      m.max_jerk_mps3 = std::max(m.max_jerk_mps3, std::abs(r.long_accel_mps2 - trace[i - 1].long_accel_mps2) / dt_s);
+      m.max_jerk_mps3 = std::max(m.max_jerk_mps3,
+                                 std::abs(r.long_accel_mps2 - trace[i - 1].long_accel_mps2) / dt_s);
     }
     if (std::isfinite(r.gap_m)) {
       m.min_gap_m = std::isfinite(m.min_gap_m) ? std::min(m.min_gap_m, r.gap_m) : r.gap_m;
       const double margin = r.gap_m - r.d_safe_m;
-      m.min_gap_margin_m = std::isfinite(m.min_gap_margin_m) ? std::min(m.min_gap_margin_m, margin) : margin;
+      m.min_gap_margin_m =
+          std::isfinite(m.min_gap_margin_m) ? std::min(m.min_gap_margin_m, margin) : margin;
       if (margin < 0.0) ++m.safe_distance_violations;
     }
     if (r.qp_status != static_cast<int>(qp::QpStatus::kSolved)) ++m.qp_failures;
@@ -309,8 +331,8 @@ vehicle::VehicleParams predictionParams(const vehicle::VehicleParams& params, Pl
   return prediction;
 }
 
-RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& ref, const RunSpec& spec,
-              const QpObserver& observer) {
+RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& ref,
+              const RunSpec& spec, const QpObserver& observer) {
   spec.validate();
   const auto& cs = spec.controller;
   const double dt = cs.dt_s;
@@ -318,11 +340,13 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   const int steps = static_cast<int>(std::floor(spec.duration_s / dt + 1e-9));
   if (std::abs(ref.dt_s - dt) > 1e-12) {
     throw std::invalid_argument("reference sample time " + std::to_string(ref.dt_s) +
-                                " s differs from the controller's dt_s " + std::to_string(dt) + " s");
+                                " s differs from the controller's dt_s " + std::to_string(dt) +
+                                " s");
   }
   if (ref.size() < steps + H + 1) {
-    throw std::invalid_argument("reference has " + std::to_string(ref.size()) + " samples; the run needs " +
-                                std::to_string(steps + H + 1) + " (duration / dt + horizon + 1)");
+    throw std::invalid_argument("reference has " + std::to_string(ref.size()) +
+                                " samples; the run needs " + std::to_string(steps + H + 1) +
+                                " (duration / dt + horizon + 1)");
   }
   RunResult out;
   out.spec = spec;
@@ -355,7 +379,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   int kr = 0;  // reference clock: k, unless re-timed behind a preceding vehicle
   bool held_back = false;
   auto alongTrack = [&](const State& zz, int i) {
-    return std::cos(ref.z[i][kPsi]) * (zz[kX] - ref.z[i][kX]) + std::sin(ref.z[i][kPsi]) * (zz[kY] - ref.z[i][kY]);
+    return std::cos(ref.z[i][kPsi]) * (zz[kX] - ref.z[i][kX]) +
+           std::sin(ref.z[i][kPsi]) * (zz[kY] - ref.z[i][kY]);
   };
   for (int k = 0; k < steps; ++k, ++kr) {
     const double t = k * dt;
@@ -384,7 +409,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
       } else {
         est_xy += 0.5 * dt * (v_prev + v_now);
         // The trapezoid reuses the last sample, so successive increments are correlated: take
-        // the variance of one increment as dt^2 sigma^2 (not the 0.5 dt^2 sigma^2 of independent ones).
+        // the variance of one increment as dt^2 sigma^2 (not the 0.5 dt^2 sigma^2 of independent
+        // ones).
         est_var += dt * dt * spec.odometry_std_mps * spec.odometry_std_mps + 1e-8;
         const double gain = est_var / (est_var + r_meas);
         est_xy += gain * (Eigen::Vector2d(z_meas[kX], z_meas[kY]) - est_xy);
@@ -441,16 +467,19 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     row.qp_iterations = r.qp_iterations;
     row.fallback = r.fallback;
     row.gear = plant->gear();
-    row.in_manoeuvre = ref.manoeuvre_begin >= 0 && kr >= ref.manoeuvre_begin && kr < ref.manoeuvre_end;
+    row.in_manoeuvre =
+        ref.manoeuvre_begin >= 0 && kr >= ref.manoeuvre_begin && kr < ref.manoeuvre_end;
     // The safe-distance rule at the plant: vehicles ahead that overlap laterally (eq. 3.30).
     const double cp = std::cos(z[kPsi]), sp = std::sin(z[kPsi]);
     for (int v = 0; v < nveh; ++v) {
       const double dx = others[v].x_m - z[kX], dy = others[v].y_m - z[kY];
       const double x_rel = cp * dx + sp * dy, y_rel = -sp * dx + cp * dy;
-      const bool applies = x_rel > 0.0 && std::abs(y_rel) < 0.5 * others[v].width_m + own_half_width +
-                                                                  cs.lateral_clearance_m;
+      const bool applies =
+          x_rel > 0.0 &&
+          std::abs(y_rel) < 0.5 * others[v].width_m + own_half_width + cs.lateral_clearance_m;
       if (!applies) continue;
-      const double d_safe = std::max(cs.min_distance_m, cs.headway_s * z[kVx] + cs.standstill_distance_m);
+      const double d_safe =
+          std::max(cs.min_distance_m, cs.headway_s * z[kVx] + cs.standstill_distance_m);
       if (!std::isfinite(row.gap_m) || x_rel - d_safe < row.gap_m - row.d_safe_m) {
         row.gap_m = x_rel;
         row.d_safe_m = d_safe;
@@ -461,7 +490,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     plant->advance(r.u, dt, max_lat, max_long);
     u_prev = r.u;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.metrics = computeMetrics(out.trace, dt);
   out.metrics.max_lateral_accel_mps2 = max_lat;
   out.metrics.max_abs_long_accel_mps2 = max_long;

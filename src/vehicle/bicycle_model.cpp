@@ -11,18 +11,22 @@ namespace truckmpc::vehicle {
 const char* toString(HeadingMode m) noexcept {
   return m == HeadingMode::kYawRateState ? "yaw_rate_state" : "kinematic";
 }
-const char* toString(Integrator i) noexcept { return i == Integrator::kEuler ? "euler" : "rk4"; }
+const char* toString(Integrator i) noexcept {
+  return i == Integrator::kEuler ? "euler" : "rk4";
+}
 
 void BicycleOptions::validate() const {
   auto bad = [](const std::string& field, double v, const std::string& allowed) {
     throw std::invalid_argument("bicycle option '" + field + "' = " + std::to_string(v) +
                                 " is not allowed; allowed: " + allowed);
   };
-  if (!(blend_low_mps > 0.0 && blend_low_mps < 10.0)) bad("blend_low_mps", blend_low_mps, "(0, 10)");
+  if (!(blend_low_mps > 0.0 && blend_low_mps < 10.0))
+    bad("blend_low_mps", blend_low_mps, "(0, 10)");
   if (!(blend_high_mps > blend_low_mps && blend_high_mps < 20.0)) {
     bad("blend_high_mps", blend_high_mps, "(blend_low_mps, 20)");
   }
-  if (!(kinematic_tau_s > 0.0 && kinematic_tau_s < 10.0)) bad("kinematic_tau_s", kinematic_tau_s, "(0, 10)");
+  if (!(kinematic_tau_s > 0.0 && kinematic_tau_s < 10.0))
+    bad("kinematic_tau_s", kinematic_tau_s, "(0, 10)");
 }
 
 BicycleModel::BicycleModel(const VehicleParams& params, const BicycleOptions& options)
@@ -90,8 +94,10 @@ void evaluate(const VehicleParams& p, const BicycleOptions& o, const State& z, c
     forces->alpha_rear_rad = alpha_r;
     forces->lateral_front_n = Fcf;
     forces->lateral_rear_n = Fcr;
-    forces->air_drag_n = 0.5 * c.drag_coefficient * c.frontal_area_m2 * c.air_density_kg_m3 * v * std::abs(v);
-    forces->rolling_resistance_n = c.rolling_resistance_coeff * m * kGravity * (v >= 0.0 ? 1.0 : -1.0);
+    forces->air_drag_n =
+        0.5 * c.drag_coefficient * c.frontal_area_m2 * c.air_density_kg_m3 * v * std::abs(v);
+    forces->rolling_resistance_n =
+        c.rolling_resistance_coeff * m * kGravity * (v >= 0.0 ? 1.0 : -1.0);
     forces->drive_force_n = m * a + forces->rolling_resistance_n + forces->air_drag_n;
   }
   if constexpr (!kWithJacobians) return;
@@ -122,13 +128,15 @@ void evaluate(const VehicleParams& p, const BicycleOptions& o, const State& z, c
                dvx_dr = vy - k * sd * Cf * daf_dr, dvx_dd = -k * (cd * Fcf + sd * Cf);
   const double dvy_dvx = -r + k * (cd * Cf * daf_dvx + Cr * dar_dvx),
                dvy_dvy = k * (cd * Cf * daf_dvy + Cr * dar_dvy),
-               dvy_dr = -vx + k * (cd * Cf * daf_dr + Cr * dar_dr), dvy_dd = k * (-sd * Fcf + cd * Cf);
+               dvy_dr = -vx + k * (cd * Cf * daf_dr + Cr * dar_dr),
+               dvy_dd = k * (-sd * Fcf + cd * Cf);
   const double dr_dvx = kI * (lf * cd * Cf * daf_dvx - lr * Cr * dar_dvx),
                dr_dvy = kI * (lf * cd * Cf * daf_dvy - lr * Cr * dar_dvy),
                dr_dr = kI * (lf * cd * Cf * daf_dr - lr * Cr * dar_dr),
                dr_dd = kI * lf * (-sd * Fcf + cd * Cf);
   // Kinematic rows.
-  const double kvy_dvx = lr * td / (L * tau), kvy_dvy = -1.0 / tau, kvy_dd = vx * lr * sec2 / (L * tau);
+  const double kvy_dvx = lr * td / (L * tau), kvy_dvy = -1.0 / tau,
+               kvy_dd = vx * lr * sec2 / (L * tau);
   const double kr_dvx = td / (L * tau), kr_dr = -1.0 / tau, kr_dd = vx * sec2 / (L * tau);
 
   e.A(kVx, kVx) = w * dvx_dvx + dw * (fvx_dyn - a);
@@ -156,7 +164,8 @@ State BicycleModel::derivative(const State& z, const Input& u) const noexcept {
   return e.f;
 }
 
-void BicycleModel::jacobians(const State& z, const Input& u, StateMatrix& A, InputMatrix& B) const noexcept {
+void BicycleModel::jacobians(const State& z, const Input& u, StateMatrix& A,
+                             InputMatrix& B) const noexcept {
   Eval e;
   evaluate<true>(params_, options_, z, u, e, nullptr);
   A = e.A;

@@ -85,6 +85,8 @@ VehicleParams loadVehicleFile(const std::string& path) {
   return v;
 }
 
-VehicleParams loadDefaultTruck() { return loadVehicleFile(truckmpc::dataPath("vehicles/truck.yaml")); }
+VehicleParams loadDefaultTruck() {
+  return loadVehicleFile(truckmpc::dataPath("vehicles/truck.yaml"));
+}
 
 }  // namespace truckmpc::vehicle

@@ -60,8 +60,9 @@ void VehicleParams::validate() const {
   for (std::size_t i = 0; i < p.gear_ratios.size(); ++i) {
     checkPositive("powertrain.gear_ratios[i]", p.gear_ratios[i], 100.0);
     if (i > 0 && !(p.gear_ratios[i] < p.gear_ratios[i - 1])) {
-      throw std::invalid_argument("field 'powertrain.gear_ratios' must be strictly decreasing (gear 1 first); entry " +
-                                  std::to_string(i) + " is not");
+      throw std::invalid_argument(
+          "field 'powertrain.gear_ratios' must be strictly decreasing (gear 1 first); entry " +
+          std::to_string(i) + " is not");
     }
   }
   check("powertrain.gear_efficiency", p.gear_efficiency, 0.5, 1.0);
@@ -74,20 +75,24 @@ void VehicleParams::validate() const {
   checkPositive("powertrain.downshift_rpm", p.downshift_rpm, 5000.0);
   checkPositive("powertrain.upshift_rpm", p.upshift_rpm, 5000.0);
   if (!(p.downshift_rpm >= p.idle_rpm)) {
-    throw std::invalid_argument("field 'powertrain.downshift_rpm' must be at least powertrain.idle_rpm");
+    throw std::invalid_argument(
+        "field 'powertrain.downshift_rpm' must be at least powertrain.idle_rpm");
   }
   // Without hysteresis wider than one ratio step the gearbox would hunt between two gears.
   for (std::size_t i = 1; i < p.gear_ratios.size(); ++i) {
     const double rpm_after_upshift = p.upshift_rpm * p.gear_ratios[i] / p.gear_ratios[i - 1];
     if (!(rpm_after_upshift > p.downshift_rpm)) {
       throw std::invalid_argument(
-          "fields 'powertrain.upshift_rpm'/'powertrain.downshift_rpm' would make the gearbox hunt: an up-shift "
-          "into gear " + std::to_string(i + 1) + " lands below the down-shift speed");
+          "fields 'powertrain.upshift_rpm'/'powertrain.downshift_rpm' would make the gearbox hunt: "
+          "an up-shift "
+          "into gear " +
+          std::to_string(i + 1) + " lands below the down-shift speed");
     }
   }
   if (p.torque_map_rpm.size() < 2 || p.torque_map_rpm.size() != p.torque_map_nm.size()) {
     throw std::invalid_argument(
-        "fields 'powertrain.torque_map_rpm' and 'powertrain.torque_map_nm' must have the same length, at least 2");
+        "fields 'powertrain.torque_map_rpm' and 'powertrain.torque_map_nm' must have the same "
+        "length, at least 2");
   }
   for (std::size_t i = 0; i < p.torque_map_rpm.size(); ++i) {
     checkPositive("powertrain.torque_map_rpm[i]", p.torque_map_rpm[i], 5000.0);

@@ -3,8 +3,10 @@
 // non-zero exit code, one line on stderr naming the problem, and no output written.
 
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include "support/summary_keys.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -109,31 +111,7 @@ TEST(Cli, RunWritesSummaryAndTrace) {
   ASSERT_TRUE(fs::exists(out + "/summary.json"));
   ASSERT_TRUE(fs::exists(out + "/trace.csv"));
   const nlohmann::json j = nlohmann::json::parse(readFile(out + "/summary.json"));
-  for (const char* k : {"lateral_error_mean_m",
-                        "lateral_error_max_m",
-                        "longitudinal_error_mean_m",
-                        "longitudinal_error_max_m",
-                        "manoeuvre",
-                        "speed_error_max_mps",
-                        "max_lateral_accel_mps2",
-                        "max_abs_long_accel_mps2",
-                        "max_jerk_mps3",
-                        "min_gap_m",
-                        "min_gap_margin_m",
-                        "safe_distance_violations",
-                        "time_to_trajectory_s",
-                        "qp_failures",
-                        "fallback_steps",
-                        "solve_time_us",
-                        "sim_wall_time_s",
-                        "scenario",
-                        "plant",
-                        "seed",
-                        "parameters"}) {
-    EXPECT_TRUE(j.contains(k)) << k;
-  }
-  for (const char* k : {"mean", "median", "p99", "max"})
-    EXPECT_TRUE(j["solve_time_us"].contains(k)) << k;
+  truckmpc::testing::expectSummaryKeys(j);
   EXPECT_EQ(j["scenario"], "straight");
   EXPECT_EQ(j["plant"], "bicycle");
   EXPECT_EQ(j["qp_failures"], 0);

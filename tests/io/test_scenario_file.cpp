@@ -3,7 +3,9 @@
 // rejected with std::invalid_argument naming the field; summary.json is deterministic.
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include "support/summary_keys.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -382,31 +384,7 @@ TEST(SummaryJson, HasTheIssuesKeys) {
   const auto& r = f.runs[0];
   const auto res = sim::run(r.vehicle, r.trajectory, r.spec);
   const nlohmann::json j = nlohmann::json::parse(summaryJson(r, res));
-  for (const char* k : {"lateral_error_mean_m",
-                        "lateral_error_max_m",
-                        "longitudinal_error_mean_m",
-                        "longitudinal_error_max_m",
-                        "manoeuvre",
-                        "speed_error_max_mps",
-                        "max_lateral_accel_mps2",
-                        "max_abs_long_accel_mps2",
-                        "max_jerk_mps3",
-                        "min_gap_m",
-                        "min_gap_margin_m",
-                        "safe_distance_violations",
-                        "time_to_trajectory_s",
-                        "qp_failures",
-                        "fallback_steps",
-                        "solve_time_us",
-                        "sim_wall_time_s",
-                        "scenario",
-                        "plant",
-                        "seed",
-                        "parameters"}) {
-    EXPECT_TRUE(j.contains(k)) << k;
-  }
-  for (const char* k : {"mean", "median", "p99", "max"})
-    EXPECT_TRUE(j["solve_time_us"].contains(k)) << k;
+  truckmpc::testing::expectSummaryKeys(j);
   for (const char* k : {"lateral_error_mean_m", "lateral_error_max_m", "longitudinal_error_mean_m",
                         "longitudinal_error_max_m"}) {
     EXPECT_TRUE(j["manoeuvre"].contains(k)) << k;

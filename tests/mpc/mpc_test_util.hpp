@@ -15,8 +15,9 @@ struct ConsistentReference {
   std::vector<Input> u;
 };
 
-inline ConsistentReference makeConsistentReference(const vehicle::BicycleModel& model, int steps, double dt,
-                                                   double v0, double accel_amp, double steer_amp) {
+inline ConsistentReference makeConsistentReference(const vehicle::BicycleModel& model, int steps,
+                                                   double dt, double v0, double accel_amp,
+                                                   double steer_amp) {
   ConsistentReference ref;
   State z = State::Zero();
   z[kVx] = v0;

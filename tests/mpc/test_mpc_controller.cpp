@@ -26,7 +26,8 @@ using testing::makeConsistentReference;
 
 constexpr double kDt = 0.05;
 
-MpcInput window(const testing::ConsistentReference& ref, int k, int H, const State& z0, const Input& u_prev) {
+MpcInput window(const testing::ConsistentReference& ref, int k, int H, const State& z0,
+                const Input& u_prev) {
   MpcInput in;
   in.z0 = z0;
   in.z_ref = std::span<const State>(ref.z).subspan(k, H + 1);
@@ -39,7 +40,7 @@ TEST(MpcController, TracksConsistentReferenceExactly) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel plant(params);
   MpcSettings s;
-  s.prediction_substeps = 1;  // the prediction is then the plant itself (one Euler step)
+  s.prediction_substeps = 1;     // the prediction is then the plant itself (one Euler step)
   s.rate_weight_diag.setZero();  // a smoothness cost on u would trade exactness for smoothness
   MpcController mpc(params, s);
   const auto ref = makeConsistentReference(plant, 600, kDt, 10.0, 0.2, 0.03);
@@ -92,13 +93,17 @@ TEST(MpcController, WithoutActiveConstraintsEqualsLqAndBruteForceCondensing) {
   };
   State zt0 = z0 - ref.z[0];
   Eigen::MatrixXd Gamma(6 * H, nu);
-  for (int j = 0; j < nu; ++j) Gamma.col(j) = simulate(Eigen::VectorXd::Unit(nu, j), State::Zero(), false);
+  for (int j = 0; j < nu; ++j)
+    Gamma.col(j) = simulate(Eigen::VectorXd::Unit(nu, j), State::Zero(), false);
   const Eigen::VectorXd e = simulate(Eigen::VectorXd::Zero(nu), zt0, true);
   EXPECT_LT((Gamma - mpc.predictionMatrix()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((e - mpc.freeResponse()).cwiseAbs().maxCoeff(), 1e-12);
   // A random input sequence: condensed prediction = forward simulation.
   const Eigen::VectorXd ut = Eigen::VectorXd::Random(nu) * 0.1;
-  EXPECT_LT((mpc.predictionMatrix() * ut + mpc.freeResponse() - simulate(ut, zt0, true)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((mpc.predictionMatrix() * ut + mpc.freeResponse() - simulate(ut, zt0, true))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
 
   Eigen::VectorXd qbar(6 * H), rbar(nu);
   for (int i = 0; i < H; ++i) qbar.segment<6>(6 * i) = i == H - 1 ? s.qf_diag : s.q_diag;
@@ -113,12 +118,19 @@ TEST(MpcController, WithoutActiveConstraintsEqualsLqAndBruteForceCondensing) {
     dvec.segment<2>(2 * i) = i == 0 ? Input(ref.u[0] - u_prev) : Input(ref.u[i] - ref.u[i - 1]);
     rdbar.segment<2>(2 * i) = s.rate_weight_diag;
   }
-  const Eigen::MatrixXd Hq = 2.0 * (Gamma.transpose() * qbar.asDiagonal() * Gamma + Eigen::MatrixXd(rbar.asDiagonal()) +
-                                    D.transpose() * rdbar.asDiagonal() * D);
-  const Eigen::VectorXd fq = 2.0 * (Gamma.transpose() * qbar.asDiagonal() * e + D.transpose() * rdbar.asDiagonal() * dvec);
-  EXPECT_GT(s.rate_weight_diag.maxCoeff(), 0.0);  // the default input-change cost is part of the check
-  EXPECT_LT((Hq - mpc.lastQp().H.topLeftCorner(nu, nu)).cwiseAbs().maxCoeff() / Hq.cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((fq - mpc.lastQp().f.head(nu)).cwiseAbs().maxCoeff() / std::max(1.0, fq.cwiseAbs().maxCoeff()), 1e-12);
+  const Eigen::MatrixXd Hq =
+      2.0 * (Gamma.transpose() * qbar.asDiagonal() * Gamma + Eigen::MatrixXd(rbar.asDiagonal()) +
+             D.transpose() * rdbar.asDiagonal() * D);
+  const Eigen::VectorXd fq =
+      2.0 * (Gamma.transpose() * qbar.asDiagonal() * e + D.transpose() * rdbar.asDiagonal() * dvec);
+  EXPECT_GT(s.rate_weight_diag.maxCoeff(),
+            0.0);  // the default input-change cost is part of the check
+  EXPECT_LT(
+      (Hq - mpc.lastQp().H.topLeftCorner(nu, nu)).cwiseAbs().maxCoeff() / Hq.cwiseAbs().maxCoeff(),
+      1e-12);
+  EXPECT_LT((fq - mpc.lastQp().f.head(nu)).cwiseAbs().maxCoeff() /
+                std::max(1.0, fq.cwiseAbs().maxCoeff()),
+            1e-12);
   const Eigen::VectorXd lq = -Hq.llt().solve(fq);
   for (int i = 0; i < H; ++i) {
     EXPECT_NEAR(r.u_pred[i][kAccel], lq(2 * i) + ref.u[i][kAccel], 1e-9);
@@ -195,14 +207,17 @@ TEST(MpcController, NeverPredictedCloserThanSafeDistanceToSlowerVehicle) {
     ever_constrained |= r.distance_constraint_active;
     for (int i = 1; i <= s.horizon; ++i) {
       const double gap = lead.x_m + i * kDt * lead.speed_mps - r.z_pred[i][kX];
-      const double d_safe = std::max(s.min_distance_m, s.headway_s * r.z_pred[i][kVx] + s.standstill_distance_m);
+      const double d_safe =
+          std::max(s.min_distance_m, s.headway_s * r.z_pred[i][kVx] + s.standstill_distance_m);
       min_margin = std::min(min_margin, gap - d_safe);
     }
     z = plant.step(z, r.u, kDt);
     u_prev = r.u;
     lead.x_m += kDt * lead.speed_mps;
     const double gap_now = lead.x_m - z[kX];
-    ASSERT_GE(gap_now, std::max(s.min_distance_m, s.headway_s * z[kVx] + s.standstill_distance_m) - 1e-6) << k;
+    ASSERT_GE(gap_now,
+              std::max(s.min_distance_m, s.headway_s * z[kVx] + s.standstill_distance_m) - 1e-6)
+        << k;
   }
   EXPECT_TRUE(ever_constrained);
   EXPECT_GE(min_margin, -1e-6);

@@ -42,8 +42,8 @@ double relativeError(const M& analytic, const M& fd) {
 }
 
 State randomState(std::mt19937& rng, double vmin, double vmax) {
-  std::uniform_real_distribution<double> pos(-100, 100), ang(-3.0, 3.0), v(vmin, vmax), vy(-1.5, 1.5),
-      r(-0.8, 0.8);
+  std::uniform_real_distribution<double> pos(-100, 100), ang(-3.0, 3.0), v(vmin, vmax),
+      vy(-1.5, 1.5), r(-0.8, 0.8);
   State z;
   z << pos(rng), pos(rng), ang(rng), v(rng), vy(rng), r(rng);
   return z;
@@ -86,10 +86,11 @@ TEST_P(BicycleJacobians, ContinuousAndDiscreteMatchCentralDifferences) {
         Bfd.col(j) = (model.derivative(z, up) - model.derivative(z, um)) / (2 * h);
         Bdfd.col(j) = (model.step(z, up, dt) - model.step(z, um, dt)) / (2 * h);
       }
-      const double e = std::max({relativeError(A, Afd), relativeError(B, Bfd), relativeError(Ad, Adfd),
-                                 relativeError(Bd, Bdfd)});
+      const double e = std::max({relativeError(A, Afd), relativeError(B, Bfd),
+                                 relativeError(Ad, Adfd), relativeError(Bd, Bdfd)});
       worst = std::max(worst, e);
-      ASSERT_LT(e, 1e-6) << GetParam().name << " at z = " << z.transpose() << ", u = " << u.transpose();
+      ASSERT_LT(e, 1e-6) << GetParam().name << " at z = " << z.transpose()
+                         << ", u = " << u.transpose();
     }
   }
   RecordProperty("worst_relative_error", std::to_string(worst));
@@ -99,7 +100,8 @@ TEST_P(BicycleJacobians, ContinuousAndDiscreteMatchCentralDifferences) {
 INSTANTIATE_TEST_SUITE_P(AllVariants, BicycleJacobians, ::testing::ValuesIn(allVariants()),
                          [](const auto& info) {
                            std::string n = info.param.name;
-                           for (auto& ch : n) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+                           for (auto& ch : n)
+                             ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
                            return n;
                          });
 
@@ -174,7 +176,8 @@ TEST(BicycleModel, KinematicHeadingFollowsSteeringGeometry) {
   z[kVx] = 10.0;
   z[kYawRate] = 0.3;  // the yaw-rate state does not feed the heading in this variant
   const Input u(0.0, 0.1);
-  EXPECT_NEAR(model.derivative(z, u)[kPsi], 10.0 * std::tan(0.1) / params.chassis.wheelbase(), 1e-14);
+  EXPECT_NEAR(model.derivative(z, u)[kPsi], 10.0 * std::tan(0.1) / params.chassis.wheelbase(),
+              1e-14);
   const BicycleModel consistent(params);
   EXPECT_DOUBLE_EQ(consistent.derivative(z, u)[kPsi], 0.3);
 }
@@ -227,9 +230,11 @@ TEST(BicycleModel, Rk4IsFourthOrderEulerFirstOrder) {
   BicycleOptions fine;
   fine.integrator = Integrator::kRk4;
   const State exact = run(Integrator::kRk4, 4000);
-  const double e1 = (run(Integrator::kRk4, 20) - exact).norm(), e2 = (run(Integrator::kRk4, 40) - exact).norm();
+  const double e1 = (run(Integrator::kRk4, 20) - exact).norm(),
+               e2 = (run(Integrator::kRk4, 40) - exact).norm();
   EXPECT_NEAR(std::log2(e1 / e2), 4.0, 0.3);
-  const double f1 = (run(Integrator::kEuler, 200) - exact).norm(), f2 = (run(Integrator::kEuler, 400) - exact).norm();
+  const double f1 = (run(Integrator::kEuler, 200) - exact).norm(),
+               f2 = (run(Integrator::kEuler, 400) - exact).norm();
   EXPECT_NEAR(std::log2(f1 / f2), 1.0, 0.1);
 }
 

@@ -28,7 +28,8 @@ std::string writeTemp(const std::string& name, const std::string& text) {
 
 std::string errorOf(const std::string& text) {
   try {
-    loadVehicleFile(writeTemp(::testing::UnitTest::GetInstance()->current_test_info()->name(), text));
+    loadVehicleFile(
+        writeTemp(::testing::UnitTest::GetInstance()->current_test_info()->name(), text));
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -51,20 +52,23 @@ TEST(VehicleFile, ShippedTruckHoldsTable51) {
 }
 
 TEST(VehicleFile, MissingFieldIsNamed) {
-  const std::string text = std::regex_replace(shippedTruckText(), std::regex("  mass_kg: 17130\n"), "");
+  const std::string text =
+      std::regex_replace(shippedTruckText(), std::regex("  mass_kg: 17130\n"), "");
   EXPECT_NE(errorOf(text).find("chassis.mass_kg"), std::string::npos) << errorOf(text);
   EXPECT_NE(errorOf(text).find("missing"), std::string::npos);
 }
 
 TEST(VehicleFile, NegativeMassIsNamed) {
-  const std::string text = std::regex_replace(shippedTruckText(), std::regex("mass_kg: 17130"), "mass_kg: -5");
+  const std::string text =
+      std::regex_replace(shippedTruckText(), std::regex("mass_kg: 17130"), "mass_kg: -5");
   const std::string e = errorOf(text);
   EXPECT_NE(e.find("chassis.mass_kg"), std::string::npos) << e;
   EXPECT_NE(e.find("-5"), std::string::npos) << e;
 }
 
 TEST(VehicleFile, NanIsNamed) {
-  const std::string text = std::regex_replace(shippedTruckText(), std::regex("radius_m: 0.5"), "radius_m: .nan");
+  const std::string text =
+      std::regex_replace(shippedTruckText(), std::regex("radius_m: 0.5"), "radius_m: .nan");
   const std::string e = errorOf(text);
   EXPECT_NE(e.find("wheel.radius_m"), std::string::npos) << e;
   EXPECT_NE(e.find("finite"), std::string::npos) << e;
@@ -77,7 +81,8 @@ TEST(VehicleFile, UnknownFieldIsNamed) {
 }
 
 TEST(VehicleFile, HuntingShiftSpeedsAreRejected) {
-  const std::string text = std::regex_replace(shippedTruckText(), std::regex("downshift_rpm: 1000"), "downshift_rpm: 1300");
+  const std::string text = std::regex_replace(shippedTruckText(), std::regex("downshift_rpm: 1000"),
+                                              "downshift_rpm: 1300");
   EXPECT_NE(errorOf(text).find("hunt"), std::string::npos) << errorOf(text);
 }
 

@@ -25,7 +25,7 @@ struct ScenarioRun {
   std::string road_note;  ///< for csv roads: the smoothing used and its residual to the map
   vehicle::VehicleParams vehicle;
   reference::Trajectory trajectory;
-  sim::RunSpec spec;      ///< spec.name = scenario[/variant]/plant
+  sim::RunSpec spec;  ///< spec.name = scenario[/variant]/plant
 };
 
 /// A scenario file: its runs (variants x plants).

@@ -11,12 +11,12 @@
 ///   (eq. 3.3), c_i = f_d(z_ref,i, u_ref,i) - z_ref,i+1 (the affine residual; zero in the thesis),
 ///   min  sum_{i=1}^{H-1} z~_i' Q z~_i + z~_H' Q_f z~_H + sum_{i=0}^{H-1} u~_i' R u~_i
 ///        + sum_{i=0}^{H-1} (u_i - u_{i-1})' R_d (u_i - u_{i-1})   (R_d = 0 in the thesis)
-///        + sum_s (rho_lin eps_s + rho_quad eps_s^2)                                   (eq. 3.5, 5.5)
+///        + sum_s (rho_lin eps_s + rho_quad eps_s^2) (eq. 3.5, 5.5)
 ///   s.t. u_min <= u_i <= u_max                        (eq. 3.16, bounds on the QP variables)
 ///        |u_i - u_{i-1}| <= rate_max T_s, u_{-1} = input applied last                (eq. 3.19)
 ///        |z~_{i,s}| <= Delta_s + eps_s, i = 1..H, eps_s >= 0                          (eq. 3.22)
 ///        |a_y,i| <= a_y,max + eps_ay (linearised; optional)
-///        gap_i >= d_min and gap_i - h_safe v_x,i >= r_safe for preceding vehicles    (eq. 3.28-3.33)
+///        gap_i >= d_min and gap_i - h_safe v_x,i >= r_safe for preceding vehicles (eq. 3.28-3.33)
 ///        for i = 2..H (+ a margin, and a terminal closing-speed condition at i = H)
 /// The soft-constraint slacks are one per state component shared over the horizon (and one for
 /// a_y): a linear weight above the largest multiplier makes the penalty exact (the soft bound is
@@ -39,8 +39,8 @@ using InputVector = Eigen::Matrix<double, kNumInputs, 1>;
 
 /// Controller settings. Defaults: thesis tables 5.2 and 5.4, horizon 18, T_s = 0.05 s.
 struct MpcSettings {
-  int horizon = 18;       ///< H, number of predicted steps [-]
-  double dt_s = 0.05;     ///< T_s, control sample time [s]
+  int horizon = 18;    ///< H, number of predicted steps [-]
+  double dt_s = 0.05;  ///< T_s, control sample time [s]
   StateVector q_diag = (StateVector() << 25, 25, 5, 15, 1, 5).finished();     ///< Q (table 5.4)
   StateVector qf_diag = (StateVector() << 50, 50, 10, 30, 2, 10).finished();  ///< Q_f
   InputVector r_diag = (InputVector() << 1, 10).finished();                   ///< R
@@ -48,28 +48,28 @@ struct MpcSettings {
   /// applied last. Default: 100 on the steering (see docs/controller.md); 0 = none, as the thesis.
   InputVector rate_weight_diag = (InputVector() << 0, 100).finished();
 
-  double accel_min_mps2 = -1.0;      ///< a_min (table 5.2) [m/s^2]
-  double accel_max_mps2 = 1.0;       ///< a_max [m/s^2]
-  double steer_max_rad = 0.7;        ///< |delta| limit [rad]
-  double jerk_max_mps3 = 20.0;       ///< |a_i - a_{i-1}| / T_s limit [m/s^3]
-  double steer_rate_max_rad_s = 3.0; ///< |delta_i - delta_{i-1}| / T_s limit [rad/s]
+  double accel_min_mps2 = -1.0;       ///< a_min (table 5.2) [m/s^2]
+  double accel_max_mps2 = 1.0;        ///< a_max [m/s^2]
+  double steer_max_rad = 0.7;         ///< |delta| limit [rad]
+  double jerk_max_mps3 = 20.0;        ///< |a_i - a_{i-1}| / T_s limit [m/s^3]
+  double steer_rate_max_rad_s = 3.0;  ///< |delta_i - delta_{i-1}| / T_s limit [rad/s]
   /// Soft bounds on the state errors Delta_z (table 5.2) [m, m, rad, m/s, m/s, rad/s].
   StateVector state_error_max = (StateVector() << 0.2, 0.2, 0.1, 5, 5, 5).finished();
-  bool soft_state_bounds = true;     ///< false drops eq. 3.22 altogether
-  double slack_weight_linear = 1e4;  ///< rho_lin, exact-penalty weight per unit of slack
+  bool soft_state_bounds = true;        ///< false drops eq. 3.22 altogether
+  double slack_weight_linear = 1e4;     ///< rho_lin, exact-penalty weight per unit of slack
   double slack_weight_quadratic = 1e3;  ///< rho_quad
 
-  bool lateral_accel_limit = true;   ///< soft |a_y| <= lateral_accel_max (off reproduces the thesis)
+  bool lateral_accel_limit = true;  ///< soft |a_y| <= lateral_accel_max (off reproduces the thesis)
   double lateral_accel_max_mps2 = 2.0;  ///< GCDC comfort limit (table 5.3) [m/s^2]
   /// Include the transient v_y_dot in the variation of the linearised a_y (true), or limit only
   /// the steady part v_x psi_dot (false).
   bool lateral_accel_transient = false;
 
   /// Safe distance d_safe = max(d_min, h_safe v + r_safe) to preceding vehicles (eq. 3.29).
-  double min_distance_m = 20.0;      ///< floor (table 5.2) [m]
-  double headway_s = 1.0;            ///< h_safe [s]
+  double min_distance_m = 20.0;        ///< floor (table 5.2) [m]
+  double headway_s = 1.0;              ///< h_safe [s]
   double standstill_distance_m = 5.0;  ///< r_safe [m]
-  double lateral_clearance_m = 0.5;  ///< y_safe: extra side clearance when passing [m]
+  double lateral_clearance_m = 0.5;    ///< y_safe: extra side clearance when passing [m]
   /// Constraint tightening: from the third predicted step on, the gap must exceed d_safe by this
   /// margin, so that a small plant-model mismatch cannot push the nearly uncontrollable second
   /// step (its position depends on a_0 only through T_s^2) past d_safe and make the QP
@@ -78,19 +78,19 @@ struct MpcSettings {
   /// Terminal condition on each constrained vehicle: gap_H - T (v_H - v_P) >= d_min + margin, so
   /// that the plan stays feasible one step later for closing speeds up to a_max T [s].
   double terminal_closing_time_s = 2.0;
-  int max_vehicles = 2;              ///< surrounding vehicles handled per step [-]
-  double emergency_decel_mps2 = 1.0; ///< fallback deceleration when the QP has no solution [m/s^2]
+  int max_vehicles = 2;               ///< surrounding vehicles handled per step [-]
+  double emergency_decel_mps2 = 1.0;  ///< fallback deceleration when the QP has no solution [m/s^2]
 
-  bool affine_residual = true;       ///< include c_i (false: as the thesis)
+  bool affine_residual = true;  ///< include c_i (false: as the thesis)
   /// Forward-Euler sub-steps per T_s of the prediction (a power of two; 1 = thesis eq. 5.2).
   /// A_i, B_i are the N-step Euler map of the model linearised at (z_ref,i, u_ref,i); c_i uses
   /// the nonlinear model. One Euler step of 50 ms is unstable for stiff tyres: with the
   /// Burckhardt slope at the static load (10-19 x table 5.1) the yaw mode has lambda T_s < -2
   /// below about 12 m/s, and the condensed Hessian's condition number reaches 1e12.
   int prediction_substeps = 8;
-  vehicle::BicycleOptions model;     ///< prediction model options (heading mode, integrator)
-  qp::QpSettings qp;                 ///< solver settings
-  bool warm_start = true;            ///< carry the QP working set from step to step
+  vehicle::BicycleOptions model;  ///< prediction model options (heading mode, integrator)
+  qp::QpSettings qp;              ///< solver settings
+  bool warm_start = true;         ///< carry the QP working set from step to step
 
   /// Throws std::invalid_argument naming the field when a value is not allowed.
   void validate() const;
@@ -98,8 +98,8 @@ struct MpcSettings {
 
 /// Another vehicle as the controller sees it at the current step.
 struct OtherVehicle {
-  double x_m = 0.0;        ///< global X of its reference point [m]
-  double y_m = 0.0;        ///< global Y [m]
+  double x_m = 0.0;          ///< global X of its reference point [m]
+  double y_m = 0.0;          ///< global Y [m]
   double heading_rad = 0.0;  ///< heading [rad]
   double speed_mps = 0.0;    ///< speed along its heading [m/s]
   double width_m = 2.55;     ///< W_P [m]
@@ -109,17 +109,17 @@ struct OtherVehicle {
 
 /// The data of one control step.
 struct MpcInput {
-  State z0;                        ///< measured or estimated state
-  std::span<const State> z_ref;    ///< z_ref,i, i = 0..H (size H+1)
-  std::span<const Input> u_ref;    ///< u_ref,i, i = 0..H (size H+1; the last is unused)
-  Input u_prev = Input::Zero();    ///< input applied at the last step
+  State z0;                                ///< measured or estimated state
+  std::span<const State> z_ref;            ///< z_ref,i, i = 0..H (size H+1)
+  std::span<const Input> u_ref;            ///< u_ref,i, i = 0..H (size H+1; the last is unused)
+  Input u_prev = Input::Zero();            ///< input applied at the last step
   std::span<const OtherVehicle> vehicles;  ///< surrounding vehicles
 };
 
 enum class MpcStatus {
-  kOptimal,        ///< QP solved, u is its first input
-  kFallback,       ///< QP infeasible or failed: the documented fallback input was applied
-  kInvalidInput,   ///< NaN/inf in the input data, or wrong sizes: fallback input applied
+  kOptimal,       ///< QP solved, u is its first input
+  kFallback,      ///< QP infeasible or failed: the documented fallback input was applied
+  kInvalidInput,  ///< NaN/inf in the input data, or wrong sizes: fallback input applied
 };
 const char* toString(MpcStatus s) noexcept;
 
@@ -135,19 +135,19 @@ struct MpcTiming {
 /// Result of one control step. Sized at construction; step() only overwrites it.
 struct MpcResult {
   MpcStatus status = MpcStatus::kOptimal;
-  Input u = Input::Zero();              ///< u* to apply now
-  std::vector<State> z_pred;            ///< predicted states z_0..z_H (linear prediction)
-  std::vector<Input> u_pred;            ///< predicted inputs u_0..u_{H-1}
+  Input u = Input::Zero();    ///< u* to apply now
+  std::vector<State> z_pred;  ///< predicted states z_0..z_H (linear prediction)
+  std::vector<Input> u_pred;  ///< predicted inputs u_0..u_{H-1}
   qp::QpStatus qp_status = qp::QpStatus::kSolved;
   int qp_iterations = 0;
-  int active_constraints = 0;           ///< active rows and bounds at the solution
+  int active_constraints = 0;                     ///< active rows and bounds at the solution
   StateVector state_slack = StateVector::Zero();  ///< eps_s [units of the state]
-  double lateral_accel_slack = 0.0;     ///< eps_ay [m/s^2]
-  bool distance_constraint_active = false;  ///< some preceding vehicle's gap rows were imposed
+  double lateral_accel_slack = 0.0;               ///< eps_ay [m/s^2]
+  bool distance_constraint_active = false;   ///< some preceding vehicle's gap rows were imposed
   bool distance_constraint_binding = false;  ///< and at least one of them binds at the solution
   int constrained_vehicles = 0;
-  bool fallback = false;                ///< the fallback input was applied
-  double objective = 0.0;               ///< QP objective (without constant terms)
+  bool fallback = false;   ///< the fallback input was applied
+  double objective = 0.0;  ///< QP objective (without constant terms)
   MpcTiming timing;
 };
 

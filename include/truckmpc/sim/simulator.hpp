@@ -26,9 +26,9 @@ const char* toString(PlantKind p) noexcept;
 /// A scripted change of another vehicle's speed: from t_s on it accelerates or brakes at
 /// |accel_mps2| until it reaches speed_mps.
 struct SpeedChange {
-  double t_s = 0.0;        ///< start time [s]
-  double speed_mps = 0.0;  ///< target speed [m/s]
-  double accel_mps2 = 1.0; ///< magnitude of the acceleration used [m/s^2]
+  double t_s = 0.0;         ///< start time [s]
+  double speed_mps = 0.0;   ///< target speed [m/s]
+  double accel_mps2 = 1.0;  ///< magnitude of the acceleration used [m/s^2]
 };
 
 /// A scripted lane change of another vehicle: from t_s on its lateral offset (to the left of its
@@ -129,9 +129,9 @@ struct RunSpec {
 /// One control instant of the trace.
 struct TraceRow {
   double t_s = 0.0;
-  State z;          ///< true plant state
-  State z_ref;      ///< reference
-  Input u;          ///< command applied (held for T_s)
+  State z;      ///< true plant state
+  State z_ref;  ///< reference
+  Input u;      ///< command applied (held for T_s)
   Input u_ref;
   double lateral_error_m = 0.0;       ///< across the reference heading, left positive
   double longitudinal_error_m = 0.0;  ///< along the reference heading, ahead positive
@@ -143,8 +143,8 @@ struct TraceRow {
   int qp_status = 0;                  ///< qp::QpStatus as int
   int qp_iterations = 0;
   bool fallback = false;
-  int gear = 0;                       ///< four-wheel plant's gear, 0 for the bicycle
-  bool in_manoeuvre = false;          ///< inside the manoeuvre window of the reference
+  int gear = 0;               ///< four-wheel plant's gear, 0 for the bicycle
+  bool in_manoeuvre = false;  ///< inside the manoeuvre window of the reference
 };
 
 /// Summary statistics of a set of numbers.
@@ -163,20 +163,20 @@ struct ErrorMetrics {
 /// The metrics of one run (summary.json).
 struct RunMetrics {
   ErrorMetrics all;
-  ErrorMetrics manoeuvre;                 ///< the lane change or turn only (samples 0 if none)
+  ErrorMetrics manoeuvre;  ///< the lane change or turn only (samples 0 if none)
   double speed_error_max_mps = 0.0;
-  double max_lateral_accel_mps2 = 0.0;    ///< plant truth, over every plant step
-  double max_abs_long_accel_mps2 = 0.0;   ///< plant truth, over every plant step
-  double max_jerk_mps3 = 0.0;             ///< of the plant's longitudinal acceleration at T_s
-  double min_gap_m = NAN;                 ///< while the safe-distance rule applies
-  double min_gap_margin_m = NAN;          ///< min(gap - d_safe) while it applies
-  int safe_distance_violations = 0;       ///< control instants with gap < d_safe
-  double time_to_trajectory_s = NAN;      ///< after which |lateral error| < 0.1 m for good
+  double max_lateral_accel_mps2 = 0.0;   ///< plant truth, over every plant step
+  double max_abs_long_accel_mps2 = 0.0;  ///< plant truth, over every plant step
+  double max_jerk_mps3 = 0.0;            ///< of the plant's longitudinal acceleration at T_s
+  double min_gap_m = NAN;                ///< while the safe-distance rule applies
+  double min_gap_margin_m = NAN;         ///< min(gap - d_safe) while it applies
+  int safe_distance_violations = 0;      ///< control instants with gap < d_safe
+  double time_to_trajectory_s = NAN;     ///< after which |lateral error| < 0.1 m for good
   int qp_failures = 0;
   int fallback_steps = 0;
   Stats solve_time_us;
   double sim_wall_time_s = 0.0;
-  double real_time_factor = 0.0;          ///< simulated time / wall time
+  double real_time_factor = 0.0;  ///< simulated time / wall time
   int control_steps = 0;
 };
 

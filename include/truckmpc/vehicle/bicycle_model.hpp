@@ -37,9 +37,9 @@ struct BicycleOptions {
   /// `kinematic_tau_s`); above `blend_high_mps` they are the dynamic model's; in between a C^1
   /// smoothstep blends the two. The slip angles are evaluated at max(v_x, blend_low_mps), so the
   /// model is finite at standstill and in reverse.
-  double blend_low_mps = 1.0;   ///< [m/s]
-  double blend_high_mps = 3.0;  ///< [m/s]
-  double kinematic_tau_s = 0.1; ///< [s]
+  double blend_low_mps = 1.0;    ///< [m/s]
+  double blend_high_mps = 3.0;   ///< [m/s]
+  double kinematic_tau_s = 0.1;  ///< [s]
 
   /// Throws std::invalid_argument naming the field when a value is out of range.
   void validate() const;
@@ -47,12 +47,12 @@ struct BicycleOptions {
 
 /// Tyre forces and slip angles of one evaluation (for diagnostics and tests).
 struct BicycleForces {
-  double alpha_front_rad = 0.0;   ///< front slip angle (eq. 2.7a) [rad]
-  double alpha_rear_rad = 0.0;    ///< rear slip angle (eq. 2.7b) [rad]
-  double lateral_front_n = 0.0;   ///< F_cf per wheel (eq. 2.6a) [N]
-  double lateral_rear_n = 0.0;    ///< F_cr per wheel (eq. 2.6b) [N]
-  double drive_force_n = 0.0;     ///< F_x = m a + F_r + F_a (eq. 5.1) [N]
-  double air_drag_n = 0.0;        ///< F_a (eq. 2.12) [N]
+  double alpha_front_rad = 0.0;       ///< front slip angle (eq. 2.7a) [rad]
+  double alpha_rear_rad = 0.0;        ///< rear slip angle (eq. 2.7b) [rad]
+  double lateral_front_n = 0.0;       ///< F_cf per wheel (eq. 2.6a) [N]
+  double lateral_rear_n = 0.0;        ///< F_cr per wheel (eq. 2.6b) [N]
+  double drive_force_n = 0.0;         ///< F_x = m a + F_r + F_a (eq. 5.1) [N]
+  double air_drag_n = 0.0;            ///< F_a (eq. 2.12) [N]
   double rolling_resistance_n = 0.0;  ///< F_r (eq. 2.10) [N]
 };
 
@@ -74,7 +74,9 @@ class BicycleModel {
   BicycleForces forces(const State& z, const Input& u) const noexcept;
 
   /// Axle cornering stiffnesses (two wheels each) [N/rad].
-  double axleStiffnessFront() const { return 2.0 * params_.chassis.cornering_stiffness_front_n_rad; }
+  double axleStiffnessFront() const {
+    return 2.0 * params_.chassis.cornering_stiffness_front_n_rad;
+  }
   double axleStiffnessRear() const { return 2.0 * params_.chassis.cornering_stiffness_rear_n_rad; }
   /// Understeer gradient K_us = m/L (l_r/C_F - l_f/C_R) with axle stiffnesses [rad s^2/m];
   /// negative: the vehicle oversteers.

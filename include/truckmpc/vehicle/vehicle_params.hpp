@@ -50,27 +50,27 @@ struct BurckhardtParams {
 
 /// Engine, gearbox, final drive and brakes (thesis section 2.3.1).
 struct PowertrainParams {
-  std::vector<double> gear_ratios;       ///< gamma_G per gear, gear 1 first (table 2.1) [-]
-  double gear_efficiency = 1.0;          ///< eta_G [-]
-  double final_drive_ratio = 0.0;        ///< gamma_f [-]
-  double final_drive_efficiency = 1.0;   ///< eta_f [-]
-  double max_brake_torque_nm = 0.0;      ///< T_Bmax, total over all wheels [N m] (eq. 2.19)
-  double engine_friction_const_nm = 0.0; ///< T_f = const + slope * omega_e (eq. 2.15) [N m]
+  std::vector<double> gear_ratios;              ///< gamma_G per gear, gear 1 first (table 2.1) [-]
+  double gear_efficiency = 1.0;                 ///< eta_G [-]
+  double final_drive_ratio = 0.0;               ///< gamma_f [-]
+  double final_drive_efficiency = 1.0;          ///< eta_f [-]
+  double max_brake_torque_nm = 0.0;             ///< T_Bmax, total over all wheels [N m] (eq. 2.19)
+  double engine_friction_const_nm = 0.0;        ///< T_f = const + slope * omega_e (eq. 2.15) [N m]
   double engine_friction_slope_nm_s_rad = 0.0;  ///< slope of eq. 2.15 [N m s/rad]
-  double upshift_rpm = 0.0;              ///< shift up above this engine speed [rpm]
-  double downshift_rpm = 0.0;            ///< shift down below this engine speed [rpm]
+  double upshift_rpm = 0.0;                     ///< shift up above this engine speed [rpm]
+  double downshift_rpm = 0.0;                   ///< shift down below this engine speed [rpm]
   double idle_rpm = 0.0;  ///< the engine is held at or above this speed (slipping clutch) [rpm]
-  std::vector<double> torque_map_rpm;    ///< full-load curve abscissae, increasing [rpm]
-  std::vector<double> torque_map_nm;     ///< full-load torque T_emax at torque_map_rpm [N m]
+  std::vector<double> torque_map_rpm;  ///< full-load curve abscissae, increasing [rpm]
+  std::vector<double> torque_map_nm;   ///< full-load torque T_emax at torque_map_rpm [N m]
   /// Share of the brake torque on the front axle [-]; default by static axle load.
   double brake_share_front = 0.0;
 };
 
 /// PI cruise controller (thesis section 2.3.1, figure 2.4).
 struct CruiseControlParams {
-  double kp_per_mps = 0.0;        ///< proportional gain, pedal per m/s of speed error [1/(m/s)]
-  double ki_per_m = 0.0;          ///< integral gain, pedal per metre of integrated error [1/m]
-  double max_integral = 0.0;      ///< anti-windup bound on the integral's pedal share [-]
+  double kp_per_mps = 0.0;    ///< proportional gain, pedal per m/s of speed error [1/(m/s)]
+  double ki_per_m = 0.0;      ///< integral gain, pedal per metre of integrated error [1/m]
+  double max_integral = 0.0;  ///< anti-windup bound on the integral's pedal share [-]
 };
 
 /// All parameters of one vehicle.

@@ -1,0 +1,39 @@
+// Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#pragma once
+// The keys issue 6 requires in every summary.json, checked in one place.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+namespace truckmpc::testing {
+
+inline void expectSummaryKeys(const nlohmann::json& j) {
+  for (const char* k : {"lateral_error_mean_m",
+                        "lateral_error_max_m",
+                        "longitudinal_error_mean_m",
+                        "longitudinal_error_max_m",
+                        "manoeuvre",
+                        "speed_error_max_mps",
+                        "max_lateral_accel_mps2",
+                        "max_abs_long_accel_mps2",
+                        "max_jerk_mps3",
+                        "min_gap_m",
+                        "min_gap_margin_m",
+                        "safe_distance_violations",
+                        "time_to_trajectory_s",
+                        "qp_failures",
+                        "fallback_steps",
+                        "solve_time_us",
+                        "sim_wall_time_s",
+                        "scenario",
+                        "plant",
+                        "seed",
+                        "parameters"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  for (const char* k : {"mean", "median", "p99", "max"})
+    EXPECT_TRUE(j["solve_time_us"].contains(k)) << k;
+}
+
+}  // namespace truckmpc::testing
