@@ -60,7 +60,7 @@ Input Trajectory::input(int i) const noexcept {
   out[kAccel] = 0.0;
   out[kSteer] = steering == SteeringReference::kKinematic
                     ? std::atan(wheelbase_m * kappa)
-                    : (wheelbase_m + understeer_gradient_rad_s2_m * v * v) * kappa;
+                    : std::atan((wheelbase_m + understeer_gradient_rad_s2_m * v * v) * kappa);
   return out;
 }
 
@@ -144,7 +144,7 @@ Trajectory makeTrajectory(const Path& path, const SpeedProfile& profile,
       const double kappa = dpsi / (v[i] * dt);
       zi[kVy] = (c.lr_m - t.rear_side_slip_coeff_s2_m * v[i] * v[i]) * v[i] * kappa;
       zi[kPsi] -= std::atan(zi[kVy] / v[i]);
-      ui[kSteer] = (L + t.understeer_gradient_rad_s2_m * v[i] * v[i]) * kappa;
+      ui[kSteer] = std::atan((L + t.understeer_gradient_rad_s2_m * v[i] * v[i]) * kappa);
     }
     t.s_m[i] = s[i];
     t.curvature_1pm[i] = p[i].curvature_1pm;

@@ -146,7 +146,7 @@ TEST(Trajectory, DynamicSteadyStateNeedsAboutHalfTheKinematicSteeringAt10mps) {
   for (int i = 0; i < tk.size(); ++i) {
     if (std::abs(tk.u[i][kSteer]) < 1e-3) continue;
     ++checked;
-    EXPECT_NEAR(td.u[i][kSteer] / std::tan(tk.u[i][kSteer]), ratio, 1e-9) << i;
+    EXPECT_NEAR(std::tan(td.u[i][kSteer]) / std::tan(tk.u[i][kSteer]), ratio, 1e-9) << i;
     // The dynamic references are an equilibrium of the lead's bicycle model: v_y and the yaw
     // rate do not change, to the small-angle error of the linear closed form (~delta^2): 1 % of
     // the terms that balance (v r in the side force equation, the front axle's yaw moment).
@@ -158,6 +158,31 @@ TEST(Trajectory, DynamicSteadyStateNeedsAboutHalfTheKinematicSteeringAt10mps) {
     EXPECT_LT(std::abs(zdot[kYawRate]), 0.01 * moment) << i;
   }
   EXPECT_GT(checked, 50);
+}
+
+// With K_us = 0 the dynamic steady-state steering must reduce to the kinematic atan(L kappa), also
+// in a tight turn where the small-angle form L kappa is 0.1 rad too large (the bug this catches:
+// delta_ref = (L + K v^2) kappa without the atan exceeded the 0.7 rad steering limit in hairpins).
+TEST(Trajectory, DynamicSteeringIsAtanOfTheSteadyStateInTightTurns) {
+  auto truck = vehicle::loadDefaultTruck();
+  auto& c = truck.chassis;
+  c.cornering_stiffness_rear_n_rad = c.cornering_stiffness_front_n_rad * c.lf_m / c.lr_m;  // K_us = 0
+  TurnSpec spec;
+  spec.entry_leg_m = spec.exit_leg_m = 12.0;  // apex curvature sqrt(2)/12 = 0.118 1/m
+  const Path p = makeTurn(spec);
+  ReferenceOptions dyn;
+  dyn.steering = SteeringReference::kDynamicSteadyState;
+  const Trajectory td = makeTrajectory(p, SpeedProfile::constant(3.5), truck, dyn, 40.0, 0);
+  const Trajectory tk = makeTrajectory(p, SpeedProfile::constant(3.5), truck, {}, 40.0, 0);
+  const double L = c.wheelbase();
+  double kappa_max = 0.0;
+  for (int i = 0; i < td.size(); ++i) {
+    const double kappa = std::tan(tk.u[i][kSteer]) / L;  // eq. 4.10's curvature of this sample
+    kappa_max = std::max(kappa_max, std::abs(kappa));
+    EXPECT_NEAR(td.u[i][kSteer], tk.u[i][kSteer], 1e-12) << i;
+  }
+  EXPECT_GT(kappa_max, 0.11);
+  EXPECT_GT(L * kappa_max - std::atan(L * kappa_max), 0.08);  // where the small-angle form is off
 }
 
 TEST(Trajectory, ExtendsPastTheEndAtConstantSpeed) {
