@@ -416,13 +416,33 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     const int r_up = w.row_ay + 2 * i, r_lo = r_up + 1;
     if (!s.lateral_accel_limit) continue;
     const State& zr = in.z_ref[i];
-    const double vx = zr[kVx];
-    const double transient = s.lateral_accel_transient ? 1.0 : 0.0;
-    Eigen::Matrix<double, 1, kNumStates> gz = transient * w.Ac[i].row(kVy) + vx * w.Ac[i].row(kPsi);
-    gz(kVx) += w.fc[i][kPsi];
-    const Eigen::Matrix<double, 1, kNumInputs> gu =
-        transient * w.Bc[i].row(kVy) + vx * w.Bc[i].row(kPsi);
-    double a0 = vx * w.fc[i][kPsi];
+    Eigen::Matrix<double, 1, kNumStates> gz;
+    Eigen::Matrix<double, 1, kNumInputs> gu;
+    double a0 = 0.0;
+    if (s.lateral_accel_transient && w.have_prev) {
+      // The complete a_y, linearised along the previous plan shifted by one step (the motion the
+      // truck is actually on), expressed in the errors to the reference:
+      // a_y ~= a_y(z_p, u_p) + g_z (z_ref - z_p + z~) + g_u (u_ref - u_p + u~).
+      const State& zp = w.prev_pred[std::min(i + 1, H)];
+      const Input& up = result_.u_pred[std::min(i + 1, H - 1)];
+      StateMatrix Ap;
+      InputMatrix Bp;
+      model_.jacobians(zp, up, Ap, Bp);
+      const State fp = model_.derivative(zp, up);
+      gz = Ap.row(kVy) + zp[kVx] * Ap.row(kPsi);
+      gz(kVx) += fp[kPsi];
+      gu = Bp.row(kVy) + zp[kVx] * Bp.row(kPsi);
+      State dz = zr - zp;
+      dz[kPsi] = wrapAngle(dz[kPsi]);
+      a0 = fp[kVy] + zp[kVx] * fp[kPsi] + gz.dot(dz) + gu.dot(in.u_ref[i] - up);
+    } else {
+      const double vx = zr[kVx];
+      const double transient = s.lateral_accel_transient ? 1.0 : 0.0;
+      gz = transient * w.Ac[i].row(kVy) + vx * w.Ac[i].row(kPsi);
+      gz(kVx) += w.fc[i][kPsi];
+      gu = transient * w.Bc[i].row(kVy) + vx * w.Bc[i].row(kPsi);
+      a0 = vx * w.fc[i][kPsi];
+    }
     auto row_up = q.C.row(r_up);
     if (i == 0) {
       a0 += gz.dot(zt0);

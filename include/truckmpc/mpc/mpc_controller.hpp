@@ -61,8 +61,9 @@ struct MpcSettings {
 
   bool lateral_accel_limit = true;  ///< soft |a_y| <= lateral_accel_max (off reproduces the thesis)
   double lateral_accel_max_mps2 = 2.0;  ///< GCDC comfort limit (table 5.3) [m/s^2]
-  /// Include the transient v_y_dot in the variation of the linearised a_y (true), or limit only
-  /// the steady part v_x psi_dot (false).
+  /// false: limit the steady part v_x psi_dot of a_y, linearised at the reference. true: limit
+  /// the complete a_y = v_y_dot + v_x psi_dot, linearised along the previous plan shifted by one
+  /// step (at the reference on the first step).
   bool lateral_accel_transient = false;
 
   /// Safe distance d_safe = max(d_min, h_safe v + r_safe) to preceding vehicles (eq. 3.29).
