@@ -546,50 +546,25 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
     int best_side = 0;
     double best_viol = 0.0;
     double best_s = 0.0;  // n'x - b of the chosen constraint (negative)
-    for (int i = 0; i < m; ++i) {
-      if (state_[n_eq_ + i] != 0) continue;
-      const double v = cx_[i] * row_scale_[i];
-      const double lo = lo_[i], hi = hi_[i];
-      if (v < lo) {
-        const double viol = lo - v;
-        if (viol > ptol * std::max(1.0, std::abs(lo)) && viol > best_viol) {
-          best_viol = viol;
-          best = n_eq_ + i;
-          best_side = 1;
-          best_s = -viol;
-        }
-      } else if (v > hi) {
-        const double viol = v - hi;
-        if (viol > ptol * std::max(1.0, std::abs(hi)) && viol > best_viol) {
-          best_viol = viol;
-          best = n_eq_ + i;
-          best_side = -1;
-          best_s = -viol;
-        }
+    // The most violated inactive constraint (ties to the lowest id), rows and bounds alike.
+    auto consider = [&](double v, double lo, double hi, int id) {
+      const bool below = v < lo;
+      if (!below && !(v > hi)) return;
+      const double viol = below ? lo - v : v - hi;
+      const double bound = below ? lo : hi;
+      if (viol > ptol * std::max(1.0, std::abs(bound)) && viol > best_viol) {
+        best_viol = viol;
+        best = id;
+        best_side = below ? 1 : -1;
+        best_s = -viol;
       }
+    };
+    for (int i = 0; i < m; ++i) {
+      if (state_[n_eq_ + i] == 0) consider(cx_[i] * row_scale_[i], lo_[i], hi_[i], n_eq_ + i);
     }
     const int bound0 = n_eq_ + m;
     for (int j = 0; j < n; ++j) {
-      if (state_[bound0 + j] != 0) continue;
-      const double v = x_[j];
-      const double lo = lo_[m + j], hi = hi_[m + j];
-      if (v < lo) {
-        const double viol = lo - v;
-        if (viol > ptol * std::max(1.0, std::abs(lo)) && viol > best_viol) {
-          best_viol = viol;
-          best = bound0 + j;
-          best_side = 1;
-          best_s = -viol;
-        }
-      } else if (v > hi) {
-        const double viol = v - hi;
-        if (viol > ptol * std::max(1.0, std::abs(hi)) && viol > best_viol) {
-          best_viol = viol;
-          best = bound0 + j;
-          best_side = -1;
-          best_s = -viol;
-        }
-      }
+      if (state_[bound0 + j] == 0) consider(x_[j], lo_[m + j], hi_[m + j], bound0 + j);
     }
     if (!std::isfinite(best_viol)) return QpStatus::kNumericalError;
     if (best < 0) {

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 #include "support/summary_keys.hpp"
+#include "support/temp_dir.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -32,34 +33,7 @@ std::string scenarioPath(const std::string& name) {
   return std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
 }
 
-// A temporary folder unique to the running test (tests run in parallel), removed at the end.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("truckmpc_scenario_" + std::string(info->test_suite_name()) + "_" + info->name() +
-             "_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  static inline std::atomic<int> counter_{0};
-  fs::path path_;
-};
+using truckmpc::testing::TempDir;
 
 // ---------------------------------------------------------------------------------------------
 // The shipped scenarios.
