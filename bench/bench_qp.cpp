@@ -14,11 +14,14 @@
 // and the row bounds change, via resolveSameHessian with the last working set.
 // The controller builds each QP right before solving it, so its data are in cache: every
 // benchmark copies the next problem of the sequence into one QpProblem (same sizes, no
-// allocation) with the timer paused, then times the solve alone.
+// allocation), then times the solve alone with a steady clock (manual time: the pause and resume
+// of the benchmark timer read the process CPU clock, a system call that would be counted too).
+// The reported time is the mean over the solves of a repetition; medians are over repetitions.
 // Run with --benchmark_repetitions=10 --benchmark_report_aggregates_only=true.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -39,6 +42,7 @@ constexpr int kNu = 2;        // steering [rad], acceleration [m/s^2]
 constexpr int kNs = 6;        // one slack per softened state bound
 constexpr double kDt = 0.05;  // [s]
 constexpr int kSequence = 120;
+using Clock = std::chrono::steady_clock;
 
 using MatX = Eigen::Matrix<double, kNx, kNx>;
 using MatU = Eigen::Matrix<double, kNx, kNu>;
@@ -259,11 +263,11 @@ void BM_Cold(benchmark::State& state) {
   size_t k = 0;
   double iterations = 0, solves = 0;
   for (auto _ : state) {
-    state.PauseTiming();
     load(current, seq.problems[k]);
-    state.ResumeTiming();
+    const auto t0 = Clock::now();
     const QpResult& r = solver.solve(current);
     benchmark::DoNotOptimize(r.x.data());
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
     iterations += r.iterations;
     ++solves;
     k = (k + 1) % seq.problems.size();
@@ -280,11 +284,11 @@ void BM_Warm(benchmark::State& state) {
   size_t k = 1;
   double iterations = 0, solves = 0;
   for (auto _ : state) {
-    state.PauseTiming();
     load(current, seq.problems[k]);
-    state.ResumeTiming();
+    const auto t0 = Clock::now();
     const QpResult& r = solver.solve(current, seq.previous_ws[k]);
     benchmark::DoNotOptimize(r.x.data());
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
     iterations += r.iterations;
     ++solves;
     k = k + 1 < seq.problems.size() ? k + 1 : 1;
@@ -304,11 +308,11 @@ void BM_SameHessian(benchmark::State& state) {
   size_t k = 1;
   double iterations = 0, solves = 0;
   for (auto _ : state) {
-    state.PauseTiming();
     load(current, seq.problems[k]);
-    state.ResumeTiming();
+    const auto t0 = Clock::now();
     const QpResult& r = solver.resolveSameHessian(current, &solver.result().working_set);
     benchmark::DoNotOptimize(r.x.data());
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
     iterations += r.iterations;
     ++solves;
     k = k + 1 < seq.problems.size() ? k + 1 : 1;
@@ -326,11 +330,11 @@ void BM_ColdLti(benchmark::State& state) {
   size_t k = 0;
   double iterations = 0, solves = 0;
   for (auto _ : state) {
-    state.PauseTiming();
     load(current, seq.problems[k]);
-    state.ResumeTiming();
+    const auto t0 = Clock::now();
     const QpResult& r = solver.solve(current);
     benchmark::DoNotOptimize(r.x.data());
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
     iterations += r.iterations;
     ++solves;
     k = (k + 1) % seq.problems.size();
@@ -339,10 +343,10 @@ void BM_ColdLti(benchmark::State& state) {
 }
 
 #define HORIZONS ->Arg(5)->Arg(10)->Arg(18)->Arg(25)->Arg(30)->Arg(40)->Arg(50)
-BENCHMARK(BM_Cold) HORIZONS->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Warm) HORIZONS->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SameHessian) HORIZONS->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ColdLti) HORIZONS->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Cold) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
+BENCHMARK(BM_Warm) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
+BENCHMARK(BM_SameHessian) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
+BENCHMARK(BM_ColdLti) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
 
 }  // namespace
 

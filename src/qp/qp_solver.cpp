@@ -62,7 +62,7 @@ bool noNaN(const Eigen::VectorXd& v) noexcept {
 // time (GCC function multi-versioning): faster on current CPUs without -march flags that would
 // tie the binary to the build machine.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-#define TRUCKMPC_QP_MULTIVERSION __attribute__((target_clones("avx2", "default")))
+#define TRUCKMPC_QP_MULTIVERSION __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define TRUCKMPC_QP_MULTIVERSION
 #endif
@@ -89,56 +89,205 @@ void gemvColumnMajor(const double* a, int rows, int cols, const double* x,
   }
 }
 
-// H + shift I = L L' (left-looking Cholesky, lower triangle of h read); false when a pivot is
-// <= pivot_floor. Then row j of j0 = L^{-T} is column j of L^{-1} (forward substitution).
+// y = A x for a column-major rows x cols matrix (leading dimension rows), skipping the columns
+// whose x entry is zero (the Householder vectors of bound constraints are mostly zeros).
 TRUCKMPC_QP_MULTIVERSION
-bool choleskyKernel(const double* h, int n, double shift, double pivot_floor, double* l) noexcept {
+void gemvSparseX(const double* a, int rows, int cols, const double* x,
+                 double* __restrict y) noexcept {
+  for (int i = 0; i < rows; ++i) y[i] = 0.0;
+  const auto ld = static_cast<std::ptrdiff_t>(rows);
+  for (int j = 0; j < cols; ++j) {
+    const double xj = x[j];
+    if (xj == 0.0) continue;
+    const double* __restrict c = a + j * ld;
+    for (int i = 0; i < rows; ++i) y[i] += c[i] * xj;
+  }
+}
+
+// y = A' x for a column-major matrix with leading dimension ld, when x is nonzero only on the
+// index runs [start[r], start[r] + len[r]): one short dot product per run and column (the rows
+// of condensed MPC problems are sparse: an input-rate row has two nonzeros).
+TRUCKMPC_QP_MULTIVERSION
+void gemvTransposedRuns(const double* a, int ld, int cols, const double* __restrict x,
+                        const int* start, const int* len, int runs, double* __restrict y) noexcept {
+  for (int j = 0; j < cols; ++j) {
+    const double* __restrict c = a + static_cast<std::ptrdiff_t>(j) * ld;
+    double s = 0.0;
+    for (int r = 0; r < runs; ++r) {
+      const int b = start[r], e = b + len[r];
+      for (int i = b; i < e; ++i) s += c[i] * x[i];
+    }
+    y[j] = s;
+  }
+}
+
+// A(:, c) -= v[c] w for the columns c of a column-major rows x cols matrix with v[c] != 0.
+TRUCKMPC_QP_MULTIVERSION
+void rankOneUpdate(double* a, int rows, int cols, const double* v,
+                   const double* __restrict w) noexcept {
+  const auto ld = static_cast<std::ptrdiff_t>(rows);
+  for (int c = 0; c < cols; ++c) {
+    const double vc = v[c];
+    if (vc == 0.0) continue;
+    double* __restrict col = a + c * ld;
+    for (int k = 0; k < rows; ++k) col[k] -= vc * w[k];
+  }
+}
+
+// Four doubles, for the register-blocked kernels (GCC/Clang vector extension). Vec4u is the
+// same type with the alignment of a double, so that any double* can be read and written through
+// it. Loads and stores are macros: a function returning a 32-byte vector would draw -Wpsabi in
+// the baseline clone.
+typedef double Vec4 __attribute__((vector_size(32)));
+typedef double Vec4u __attribute__((vector_size(32), aligned(8)));
+#define TRUCKMPC_LOAD4(p) (*reinterpret_cast<const Vec4u*>(p))
+#define TRUCKMPC_STORE4(p, v) (*reinterpret_cast<Vec4u*>(p) = (v))
+#define TRUCKMPC_SPLAT4(a) (Vec4{(a), (a), (a), (a)})
+
+inline double sum4(Vec4 v) noexcept {
+  return (v[0] + v[1]) + (v[2] + v[3]);
+}
+
+// y = A' x for a column-major rows x cols matrix: one dot product per column, two columns at a
+// time, each summed in four-lane partial sums (a plain loop would be a serial chain of adds).
+TRUCKMPC_QP_MULTIVERSION
+void gemvTransposed(const double* a, int rows, int cols, const double* __restrict x,
+                    double* __restrict y) noexcept {
+  const auto ld = static_cast<std::ptrdiff_t>(rows);
+  const int rows4 = rows & ~3;
+  int j = 0;
+  for (; j + 2 <= cols; j += 2) {
+    const double* __restrict c0 = a + j * ld;
+    const double* __restrict c1 = c0 + ld;
+    Vec4 s0 = TRUCKMPC_SPLAT4(0.0), s1 = s0;
+    for (int i = 0; i < rows4; i += 4) {
+      const Vec4 xv = TRUCKMPC_LOAD4(x + i);
+      s0 += TRUCKMPC_LOAD4(c0 + i) * xv;
+      s1 += TRUCKMPC_LOAD4(c1 + i) * xv;
+    }
+    double t0 = sum4(s0), t1 = sum4(s1);
+    for (int i = rows4; i < rows; ++i) {
+      t0 += c0[i] * x[i];
+      t1 += c1[i] * x[i];
+    }
+    y[j] = t0;
+    y[j + 1] = t1;
+  }
+  for (; j < cols; ++j) {
+    const double* __restrict c0 = a + j * ld;
+    Vec4 s0 = TRUCKMPC_SPLAT4(0.0);
+    for (int i = 0; i < rows4; i += 4) s0 += TRUCKMPC_LOAD4(c0 + i) * TRUCKMPC_LOAD4(x + i);
+    double t0 = sum4(s0);
+    for (int i = rows4; i < rows; ++i) t0 += c0[i] * x[i];
+    y[j] = t0;
+  }
+}
+
+// out[0..len) = sum_{k in [k0, k1)} coef[k] * base[k * ld + r + (0..len)], for len = 16 or 4 held
+// in registers (two independent accumulator chains, even and odd k, hide the latency of the
+// multiply-adds) or 1. The core of the Cholesky and inverse kernels; always inlined into them.
+template <int kLen>
+__attribute__((always_inline)) inline void combineColumns(const double* base, std::ptrdiff_t ld,
+                                                          const double* coef, int k0, int k1, int r,
+                                                          double* out) noexcept {
+  if constexpr (kLen == 1) {
+    double sum = 0.0;
+    for (int k = k0; k < k1; ++k) sum += coef[k] * base[k * ld + r];
+    out[0] = sum;
+  } else {
+    constexpr int kVecs = kLen / 4;
+    Vec4 even[kVecs], odd[kVecs];
+    for (int v = 0; v < kVecs; ++v) even[v] = odd[v] = TRUCKMPC_SPLAT4(0.0);
+    int k = k0;
+    for (; k + 2 <= k1; k += 2) {
+      const double* c0 = base + k * ld + r;
+      const double* c1 = c0 + ld;
+      const Vec4 a = TRUCKMPC_SPLAT4(coef[k]), b = TRUCKMPC_SPLAT4(coef[k + 1]);
+      for (int v = 0; v < kVecs; ++v) {
+        even[v] += a * TRUCKMPC_LOAD4(c0 + 4 * v);
+        odd[v] += b * TRUCKMPC_LOAD4(c1 + 4 * v);
+      }
+    }
+    if (k < k1) {
+      const double* c0 = base + k * ld + r;
+      const Vec4 a = TRUCKMPC_SPLAT4(coef[k]);
+      for (int v = 0; v < kVecs; ++v) even[v] += a * TRUCKMPC_LOAD4(c0 + 4 * v);
+    }
+    for (int v = 0; v < kVecs; ++v) TRUCKMPC_STORE4(out + 4 * v, even[v] + odd[v]);
+  }
+}
+
+// H + shift I = L L' (left-looking Cholesky, lower triangle of h read); false when a pivot is
+// <= pivot_floor. Column j is h(j.., j) minus the combination of the earlier columns of L with
+// the coefficients L(j, k) (gathered into coef), 16 rows at a time in registers.
+TRUCKMPC_QP_MULTIVERSION
+bool choleskyKernel(const double* h, int n, double shift, double pivot_floor,
+                    double* __restrict coef, double* l) noexcept {
   const auto ld = static_cast<std::ptrdiff_t>(n);
+  double acc[16];
   for (int j = 0; j < n; ++j) {
     double* __restrict lj = l + j * ld;
     const double* hj = h + j * ld;
-    for (int i = j; i < n; ++i) lj[i] = hj[i];
-    lj[j] += shift;
-    for (int k = 0; k < j; ++k) {
-      const double* __restrict lk = l + k * ld;
-      const double a = lk[j];
-      if (a == 0.0) continue;
-      for (int i = j; i < n; ++i) lj[i] -= a * lk[i];
+    for (int k = 0; k < j; ++k) coef[k] = l[k * ld + j];
+    int i = j;
+    auto subtract = [&](int len) {
+      for (int t = 0; t < len; ++t) lj[i + t] = hj[i + t] - acc[t];
+      i += len;
+    };
+    for (; i + 16 <= n;) {
+      combineColumns<16>(l, ld, coef, 0, j, i, acc);
+      subtract(16);
     }
-    const double pivot = lj[j];
+    for (; i + 4 <= n;) {
+      combineColumns<4>(l, ld, coef, 0, j, i, acc);
+      subtract(4);
+    }
+    for (; i < n;) {
+      combineColumns<1>(l, ld, coef, 0, j, i, acc);
+      subtract(1);
+    }
+    const double pivot = lj[j] + shift;
     if (!(pivot > pivot_floor)) return false;
     const double root = std::sqrt(pivot);
     lj[j] = root;
     const double inv = 1.0 / root;
-    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
+    for (int r = j + 1; r < n; ++r) lj[r] *= inv;
   }
   return true;
 }
 
-// j0 = L^{-T} (upper triangular; its strictly lower triangle is not touched). Column i of j0 is
-// row i of Y = L^{-1}; the forward substitution L Y = I runs on all of Y at once, row k of Y
-// updating the rows below it, so that every update is a contiguous AXPY on a column of j0.
+// j0 = L^{-T} (upper triangular; its strictly lower triangle is zero on entry and stays so).
+// Column i of j0 is row i of Y = L^{-1}: from L Y = I, y_i = (e_i - sum_{k<i} L(i,k) y_k) / L(i,i),
+// a combination of the earlier columns of j0 with the coefficients L(i, k) (column k is zero
+// below row k, so rows >= r need only k >= r).
 TRUCKMPC_QP_MULTIVERSION
-void inverseTransposeKernel(const double* l, int n, double* __restrict inv_diag,
+void inverseTransposeKernel(const double* l, int n, double* __restrict coef,
                             double* __restrict j0) noexcept {
   const auto ld = static_cast<std::ptrdiff_t>(n);
-  for (int k = 0; k < n; ++k) inv_diag[k] = 1.0 / l[k * ld + k];
+  double acc[16];
   for (int i = 0; i < n; ++i) {
-    double* ci = j0 + i * ld;
-    for (int r = 0; r < i; ++r) ci[r] = 0.0;
-    ci[i] = 1.0;
-  }
-  for (int k = 0; k < n; ++k) {
-    double* __restrict ck = j0 + k * ld;
-    const double s = inv_diag[k];
-    for (int r = 0; r <= k; ++r) ck[r] *= s;
-    const double* lk = l + k * ld;
-    for (int i = k + 1; i < n; ++i) {
-      const double a = lk[i];
-      if (a == 0.0) continue;
-      double* __restrict ci = j0 + i * ld;
-      for (int r = 0; r <= k; ++r) ci[r] -= a * ck[r];
+    double* __restrict ci = j0 + i * ld;
+    for (int k = 0; k < i; ++k) coef[k] = l[k * ld + i];
+    const double inv = 1.0 / l[i * ld + i];
+    int r = 0;
+    auto scale = [&](int len) {
+      for (int t = 0; t < len; ++t) ci[r + t] = -inv * acc[t];
+      r += len;
+    };
+    for (; r + 16 <= i;) {
+      combineColumns<16>(j0, ld, coef, r, i, r, acc);
+      scale(16);
     }
+    for (; r + 4 <= i;) {
+      combineColumns<4>(j0, ld, coef, r, i, r, acc);
+      scale(4);
+    }
+    for (; r < i;) {
+      combineColumns<1>(j0, ld, coef, r, i, r, acc);
+      scale(1);
+    }
+    ci[i] = inv;
+    for (int q = i + 1; q < n; ++q) ci[q] = 0.0;
   }
 }
 
@@ -162,6 +311,21 @@ void sumSquaresOfRows(const double* a, int rows, int cols, double* __restrict ou
     const double* __restrict c0 = a + j * ld;
     for (int i = 0; i < rows; ++i) out[i] += c0[i] * c0[i];
   }
+}
+
+// v[i] <- 1 / sqrt(v[i]) for v[i] > 0, 0 for v[i] == 0 (entries are sums of squares); false when
+// an entry is not finite. Two plain loops (a zero gives +inf first), so that both vectorise.
+TRUCKMPC_QP_MULTIVERSION
+bool inverseRootsOrZero(double* v, int len) noexcept {
+  Vec4 partial = TRUCKMPC_SPLAT4(0.0);  // four independent sums: NaN and Inf propagate
+  int i = 0;
+  for (; i + 4 <= len; i += 4) partial += TRUCKMPC_LOAD4(v + i);
+  double total = (partial[0] + partial[1]) + (partial[2] + partial[3]);
+  for (; i < len; ++i) total += v[i];
+  if (!std::isfinite(total)) return false;
+  for (i = 0; i < len; ++i) v[i] = 1.0 / std::sqrt(v[i]);
+  for (i = 0; i < len; ++i) v[i] = v[i] < kInf ? v[i] : 0.0;
+  return true;
 }
 
 // The Givens-like transform of Powell (1985) on two columns: (a, b) <- (cc a + ss b,
@@ -238,6 +402,9 @@ QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
   eq_scale_.setZero(n_eq);
   lo_.setZero(n_ineq + n);
   hi_.setZero(n_ineq + n);
+  warm_order_.assign(static_cast<std::size_t>(n + n_ineq), WarmEntry{});
+  run_start_.assign(kMaxRuns, 0);
+  run_len_.assign(kMaxRuns, 0);
   active_id_.assign(n, -1);
   active_side_.assign(n, 0);
   state_.assign(n_eq + n_ineq + n, 0);
@@ -277,17 +444,8 @@ bool QpSolver::dimensionsMatch(const QpProblem& p) const noexcept {
 bool QpSolver::scaleRows(const QpProblem& p) noexcept {
   sumSquaresOfRows(p.C.data(), n_ineq_, n_, row_scale_.data());
   sumSquaresOfRows(p.A_eq.data(), n_eq_, n_, eq_scale_.data());
-  for (int i = 0; i < n_ineq_; ++i) {
-    const double s = row_scale_[i];
-    if (!std::isfinite(s)) return false;
-    row_scale_[i] = s > 0.0 ? 1.0 / std::sqrt(s) : 0.0;
-  }
-  for (int i = 0; i < n_eq_; ++i) {
-    const double s = eq_scale_[i];
-    if (!std::isfinite(s)) return false;
-    eq_scale_[i] = s > 0.0 ? 1.0 / std::sqrt(s) : 0.0;
-  }
-  return true;
+  return inverseRootsOrZero(row_scale_.data(), n_ineq_) &&
+         inverseRootsOrZero(eq_scale_.data(), n_eq_);
 }
 
 // H = L L' by a left-looking Cholesky on the lower triangle; J0 = L^{-T}. When a pivot is tiny
@@ -304,7 +462,7 @@ bool QpSolver::factorHessian(const QpProblem& p) noexcept {
   }
   const double pivot_floor = settings_.singular_tolerance * max_diag;
   auto cholesky = [&](double shift) {
-    return choleskyKernel(p.H.data(), n, shift, pivot_floor, L_.data());
+    return choleskyKernel(p.H.data(), n, shift, pivot_floor, np_.data(), L_.data());
   };
   proximal_ = false;
   rho_ = 0.0;
@@ -383,7 +541,29 @@ void QpSolver::computeD(int id, int side) noexcept {
     const double s = side * row_scale_[i];
     for (int k = 0; k < n_; ++k) np_[k] = s * p.C(i, k);
   }
-  d_.noalias() = J_.transpose() * np_;
+  // The runs of nonzeros of n: few short runs make d a sum of short dot products.
+  int runs = 0, nnz = 0;
+  for (int k = 0; k < n_;) {
+    if (np_[k] == 0.0) {
+      ++k;
+      continue;
+    }
+    int e = k + 1;
+    while (e < n_ && np_[e] != 0.0) ++e;
+    if (runs < kMaxRuns) {
+      run_start_[runs] = k;
+      run_len_[runs] = e - k;
+    }
+    ++runs;
+    nnz += e - k;
+    k = e;
+  }
+  if (runs <= kMaxRuns && 4 * nnz <= n_) {
+    gemvTransposedRuns(J_.data(), n_, n_, np_.data(), run_start_.data(), run_len_.data(), runs,
+                       d_.data());
+  } else {
+    gemvTransposed(J_.data(), n_, n_, np_.data(), d_.data());
+  }
 }
 
 // Adds the constraint whose d = J' n is in d_: one Householder reflection P on the columns
@@ -405,15 +585,9 @@ void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
     const int len = n - q;
     double* __restrict w = z_.data();
     const double* v = d + q;
-    Eigen::Map<Eigen::VectorXd> wv(w, n);
-    wv.noalias() = J_.middleCols(q, len) * Eigen::Map<const Eigen::VectorXd>(v, len);
+    gemvSparseX(J_.data() + static_cast<Eigen::Index>(q) * n, n, len, v, w);
     for (int k = 0; k < n; ++k) w[k] *= beta;
-    for (int c = 0; c < len; ++c) {
-      double* __restrict col = J_.data() + static_cast<Eigen::Index>(q + c) * n;
-      const double vc = v[c];
-      if (vc == 0.0) continue;
-      for (int k = 0; k < n; ++k) col[k] -= vc * w[k];
-    }
+    rankOneUpdate(J_.data() + static_cast<Eigen::Index>(q) * n, n, len, v, w);
     d[q] = alpha;
   }
   double* rq = R_.data() + static_cast<Eigen::Index>(q_) * n;
@@ -474,7 +648,7 @@ void QpSolver::dropPosition(int pos) noexcept {
 void QpSolver::recomputePrimalDual() noexcept {
   const int n = n_;
   const int q = q_;
-  w_.noalias() = J_.transpose() * f_eff_;
+  gemvTransposed(J_.data(), n, n, f_eff_.data(), w_.data());
   double* v = r_.data();
   for (int i = 0; i < q; ++i) {  // forward substitution with R' (lower)
     const double* ri = R_.data() + static_cast<Eigen::Index>(i) * n;
@@ -484,7 +658,7 @@ void QpSolver::recomputePrimalDual() noexcept {
   }
   for (int i = 0; i < q; ++i) d_[i] = v[i];
   for (int i = q; i < n; ++i) d_[i] = -w_[i];
-  x_.noalias() = J_ * d_;
+  gemvColumnMajor(J_.data(), n, n, d_.data(), x_.data());
   for (int i = q - 1; i >= 0; --i) {  // back substitution with R
     double sum = v[i] + w_[i];
     for (int k = i + 1; k < q; ++k) sum -= R_(i, k) * u_[k];
@@ -624,7 +798,8 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
       }
       const double t = std::min(t1, t2);
       if (!std::isfinite(t)) return QpStatus::kNumericalError;
-      z_.noalias() = J_.rightCols(n - q) * d_.tail(n - q);
+      gemvColumnMajor(J_.data() + static_cast<Eigen::Index>(q) * n, n, n - q, d_.data() + q,
+                      z_.data());
       x_.noalias() += t * z_;
       for (int k = 0; k < q; ++k) u_[k] -= t * r_[k];
       u_p += t;
@@ -658,15 +833,18 @@ bool QpSolver::sameWorkingSet(const WorkingSet& warm) const noexcept {
 
 const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool reuse) noexcept {
   const auto t_start = std::chrono::steady_clock::now();
+  auto stamp = [&] {
+    result_.solve_time_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start)
+            .count();
+  };
   result_.iterations = 0;
   result_.proximal_iterations = 0;
   problem_ = &p;
   if (!dimensionsMatch(p) || (warm != nullptr && (static_cast<int>(warm->rows.size()) != n_ineq_ ||
                                                   static_cast<int>(warm->bounds.size()) != n_))) {
     finish(QpStatus::kInvalidInput, p);
-    result_.solve_time_us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start)
-            .count();
+    stamp();
     return result_;
   }
   reuse = reuse && factor_valid_;
@@ -680,9 +858,7 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
   if (status == QpStatus::kSolved) status = prepareBounds(p);
   if (status != QpStatus::kSolved) {
     finish(status, p);
-    result_.solve_time_us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start)
-            .count();
+    stamp();
     return result_;
   }
 
@@ -711,17 +887,35 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
       if (eq_scale_[i] != 0.0) tryAdd(i, 1);
     }
     if (warm != nullptr) {
+      // The warm constraints by decreasing index of the first nonzero of their normal (a bound
+      // on x_j: j), ties by id. Row j of J0 = L^{-T} is zero left of column j, so a normal whose
+      // first nonzero is at p gives d = J' n zero on the columns of J0 left of p that earlier
+      // additions (all with first nonzeros >= p) left untouched: the reflection then mixes only
+      // the columns q and p..n-1 of J. For the slacks and input-rate rows of an MPC problem that
+      // is a few columns instead of all of them.
       const int bound0 = n_eq_ + n_ineq_;
+      int count = 0;
       for (int j = 0; j < n_; ++j) {
         const ActiveSide s = warm->bounds[j];
-        if (s == ActiveSide::kLower && lo_[n_ineq_ + j] > -kInf) tryAdd(bound0 + j, 1);
-        if (s == ActiveSide::kUpper && hi_[n_ineq_ + j] < kInf) tryAdd(bound0 + j, -1);
+        if (s == ActiveSide::kLower && lo_[n_ineq_ + j] > -kInf)
+          warm_order_[count++] = {j, bound0 + j, 1};
+        if (s == ActiveSide::kUpper && hi_[n_ineq_ + j] < kInf)
+          warm_order_[count++] = {j, bound0 + j, -1};
       }
       for (int i = 0; i < n_ineq_; ++i) {
         const ActiveSide s = warm->rows[i];
-        if (s == ActiveSide::kLower && lo_[i] > -kInf) tryAdd(n_eq_ + i, 1);
-        if (s == ActiveSide::kUpper && hi_[i] < kInf) tryAdd(n_eq_ + i, -1);
+        const bool lower = s == ActiveSide::kLower && lo_[i] > -kInf;
+        const bool upper = s == ActiveSide::kUpper && hi_[i] < kInf;
+        if (!lower && !upper) continue;
+        int first = 0;
+        while (first < n_ && p.C(i, first) == 0.0) ++first;
+        warm_order_[count++] = {first, n_eq_ + i, lower ? 1 : -1};
       }
+      std::sort(warm_order_.begin(), warm_order_.begin() + count,
+                [](const WarmEntry& a, const WarmEntry& b) {
+                  return a.first != b.first ? a.first > b.first : a.id < b.id;
+                });
+      for (int k = 0; k < count; ++k) tryAdd(warm_order_[k].id, warm_order_[k].side);
     }
   }
   active_valid_ = true;
@@ -764,8 +958,7 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
   }
   result_.iterations = iterations;
   finish(status, p);
-  result_.solve_time_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start).count();
+  stamp();
   return result_;
 }
 

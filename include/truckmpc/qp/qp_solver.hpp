@@ -192,6 +192,14 @@ class QpSolver {
   Eigen::VectorXd x_, f_eff_, d_, z_, r_, u_, w_, np_, cx_, x_prev_;
   Eigen::VectorXd row_scale_, eq_scale_;  // 1 / ||row||, 0 for a zero row
   Eigen::VectorXd lo_, hi_;               // scaled row bounds then variable bounds (+-inf if none)
+  struct WarmEntry {
+    int first = 0;  // index of the first nonzero of the normal
+    int id = 0;
+    int side = 0;
+  };
+  std::vector<WarmEntry> warm_order_;     // the warm-start constraints in the order of addition
+  static constexpr int kMaxRuns = 8;      // runs of nonzeros of a row handled sparsely
+  std::vector<int> run_start_, run_len_;  // the runs of the current row normal
   std::vector<int> active_id_;            // constraint id of each active position
   std::vector<std::int8_t> active_side_;  // +1 lower (or equality), -1 upper
   std::vector<std::int8_t> state_;        // per constraint id: 0 inactive, +1/-1 active side
