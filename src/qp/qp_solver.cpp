@@ -217,6 +217,33 @@ __attribute__((always_inline)) inline void combineColumns(const double* base, st
   }
 }
 
+// score[i] = how far v[i] * scale[i] lies outside [lo[i], hi[i]] when it lies beyond the
+// tolerance-shifted bounds lo_t[i], hi_t[i] and the constraint is inactive (inactive[i] = 1), else
+// 0; returns the largest score. Branch-free selects, so that the loop vectorises.
+TRUCKMPC_QP_MULTIVERSION
+double violationScores(const double* __restrict v, const double* __restrict scale,
+                       const double* __restrict lo, const double* __restrict hi,
+                       const double* __restrict lo_t, const double* __restrict hi_t,
+                       const double* __restrict inactive, int len,
+                       double* __restrict score) noexcept {
+  for (int i = 0; i < len; ++i) {
+    const double vi = v[i] * scale[i];
+    const double below = vi < lo_t[i] ? lo[i] - vi : 0.0;
+    const double above = vi > hi_t[i] ? vi - hi[i] : 0.0;
+    const double worst = below > above ? below : above;
+    score[i] = inactive[i] > 0.0 ? worst : 0.0;
+  }
+  Vec4 best4 = TRUCKMPC_SPLAT4(0.0);
+  int i = 0;
+  for (; i + 4 <= len; i += 4) {
+    const Vec4 s4 = TRUCKMPC_LOAD4(score + i);
+    best4 = s4 > best4 ? s4 : best4;
+  }
+  double best = std::max(std::max(best4[0], best4[1]), std::max(best4[2], best4[3]));
+  for (; i < len; ++i) best = std::max(best, score[i]);
+  return best;
+}
+
 // H + shift I = L L' (left-looking Cholesky, lower triangle of h read); false when a pivot is
 // <= pivot_floor. Column j is h(j.., j) minus the combination of the earlier columns of L with
 // the coefficients L(j, k) (gathered into coef), 16 rows at a time in registers.
@@ -402,6 +429,11 @@ QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
   eq_scale_.setZero(n_eq);
   lo_.setZero(n_ineq + n);
   hi_.setZero(n_ineq + n);
+  lo_tol_.setZero(n_ineq + n);
+  hi_tol_.setZero(n_ineq + n);
+  inactive_.setOnes(n_ineq + n);
+  score_.setZero(n_ineq + n);
+  ones_.setOnes(n);
   warm_order_.assign(static_cast<std::size_t>(n + n_ineq), WarmEntry{});
   run_start_.assign(kMaxRuns, 0);
   run_len_.assign(kMaxRuns, 0);
@@ -453,13 +485,10 @@ bool QpSolver::scaleRows(const QpProblem& p) noexcept {
 // runs proximal-point iterations.
 bool QpSolver::factorHessian(const QpProblem& p) noexcept {
   const int n = n_;
+  // No separate finiteness check: a NaN or Inf in the lower triangle of H reaches the pivot of
+  // its row (through L(i, j)^2), so both factorisations below fail and H is rejected.
   double max_diag = 1.0;
-  for (int j = 0; j < n; ++j) {
-    for (int i = j; i < n; ++i) {
-      if (!std::isfinite(p.H(i, j))) return false;
-    }
-    max_diag = std::max(max_diag, std::abs(p.H(j, j)));
-  }
+  for (int j = 0; j < n; ++j) max_diag = std::max(max_diag, std::abs(p.H(j, j)));
   const double pivot_floor = settings_.singular_tolerance * max_diag;
   auto cholesky = [&](double shift) {
     return choleskyKernel(p.H.data(), n, shift, pivot_floor, np_.data(), L_.data());
@@ -507,6 +536,11 @@ QpStatus QpSolver::prepareBounds(const QpProblem& p) noexcept {
   for (int i = 0; i < n_eq_; ++i) {
     if (eq_scale_[i] == 0.0 && std::abs(p.b_eq[i]) > tol) infeasible = true;
   }
+  // A constraint counts as violated beyond tol * max(1, |bound|) (infinite bounds stay infinite).
+  for (int k = 0; k < n_ineq_ + n_; ++k) {
+    lo_tol_[k] = lo_[k] - tol * std::max(1.0, std::abs(lo_[k]));
+    hi_tol_[k] = hi_[k] + tol * std::max(1.0, std::abs(hi_[k]));
+  }
   return infeasible ? QpStatus::kInfeasible : QpStatus::kSolved;
 }
 
@@ -515,6 +549,7 @@ void QpSolver::resetFactorisation() noexcept {
   q_ = 0;
   q_eq_ = 0;
   std::fill(state_.begin(), state_.end(), std::int8_t{0});
+  inactive_.setOnes();
 }
 
 double QpSolver::rhsOf(int id, int side) const noexcept {
@@ -596,6 +631,7 @@ void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
   active_side_[q_] = static_cast<std::int8_t>(side);
   u_[q_] = multiplier;
   state_[id] = static_cast<std::int8_t>(side);
+  if (id >= n_eq_) inactive_[id - n_eq_] = 0.0;
   ++q_;
   if (id < n_eq_) ++q_eq_;
 }
@@ -606,6 +642,7 @@ void QpSolver::dropPosition(int pos) noexcept {
   const int n = n_;
   const int q = q_;
   state_[active_id_[pos]] = 0;
+  inactive_[active_id_[pos] - n_eq_] = 1.0;  // only inequalities are dropped
   for (int j = pos; j < q - 1; ++j) {
     double* dst = R_.data() + static_cast<Eigen::Index>(j) * n;
     const double* src = dst + n;
@@ -716,30 +753,26 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
   bool refined = false;
   while (true) {
     if (m > 0) gemvColumnMajor(p.C.data(), m, n, x_.data(), cx_.data());
+    // The most violated inactive constraint (ties to the lowest id), rows and bounds alike.
+    const double* lo_t = lo_tol_.data();
+    const double* hi_t = hi_tol_.data();
+    double* score = score_.data();
+    const double row_best = violationScores(cx_.data(), row_scale_.data(), lo_.data(), hi_.data(),
+                                            lo_t, hi_t, inactive_.data(), m, score);
+    const double bound_best =
+        violationScores(x_.data(), ones_.data(), lo_.data() + m, hi_.data() + m, lo_t + m, hi_t + m,
+                        inactive_.data() + m, n, score + m);
+    const double best_viol = std::max(row_best, bound_best);
     int best = -1;
     int best_side = 0;
-    double best_viol = 0.0;
-    double best_s = 0.0;  // n'x - b of the chosen constraint (negative)
-    // The most violated inactive constraint (ties to the lowest id), rows and bounds alike.
-    auto consider = [&](double v, double lo, double hi, int id) {
-      const bool below = v < lo;
-      if (!below && !(v > hi)) return;
-      const double viol = below ? lo - v : v - hi;
-      const double bound = below ? lo : hi;
-      if (viol > ptol * std::max(1.0, std::abs(bound)) && viol > best_viol) {
-        best_viol = viol;
-        best = id;
-        best_side = below ? 1 : -1;
-        best_s = -viol;
-      }
-    };
-    for (int i = 0; i < m; ++i) {
-      if (state_[n_eq_ + i] == 0) consider(cx_[i] * row_scale_[i], lo_[i], hi_[i], n_eq_ + i);
+    if (best_viol > 0.0) {
+      int k = 0;
+      while (score[k] != best_viol) ++k;
+      best = n_eq_ + k;
+      const double v = k < m ? cx_[k] * row_scale_[k] : x_[k - m];
+      best_side = v < lo_t[k] ? 1 : -1;
     }
-    const int bound0 = n_eq_ + m;
-    for (int j = 0; j < n; ++j) {
-      if (state_[bound0 + j] == 0) consider(x_[j], lo_[m + j], hi_[m + j], bound0 + j);
-    }
+    const double best_s = -best_viol;  // n'x - b of the chosen constraint (negative)
     if (!std::isfinite(best_viol)) return QpStatus::kNumericalError;
     if (best < 0) {
       if (refined) return QpStatus::kSolved;

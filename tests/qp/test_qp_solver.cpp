@@ -450,8 +450,35 @@ TEST(QpSolverStatus, InvalidInput) {
   p.H(0, 0) = kInf;
   expectInvalid(p, "Inf in H");
   p = boxProblem();
+  p.H(1, 0) = -kInf;
+  expectInvalid(p, "Inf below the diagonal of H");
+  p = boxProblem();
   p.H(0, 0) = -1.0;
   expectInvalid(p, "indefinite H");
+  // A non-finite entry anywhere in the lower triangle of a larger H is rejected (the solver finds
+  // it through the failed factorisation, not a separate scan).
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      for (double bad : {nan, kInf}) {
+        QpSolver four(4, 0, 0);
+        QpProblem q;
+        q.H = Eigen::MatrixXd::Identity(4, 4) * 2.0;
+        q.H(3, 0) = q.H(0, 3) = 0.5;
+        q.f = Eigen::VectorXd::Ones(4);
+        q.A_eq.resize(0, 4);
+        q.b_eq.resize(0);
+        q.C.resize(0, 4);
+        q.l_c.resize(0);
+        q.u_c.resize(0);
+        q.l = Eigen::VectorXd::Constant(4, -kInf);
+        q.u = Eigen::VectorXd::Constant(4, kInf);
+        ASSERT_EQ(four.solve(q).status, QpStatus::kSolved);
+        q.H(i, j) = bad;
+        EXPECT_EQ(four.solve(q).status, QpStatus::kInvalidInput)
+            << "H(" << i << ", " << j << ") = " << bad;
+      }
+    }
+  }
   p = boxProblem();
   p.f.resize(3);
   p.f.setZero();

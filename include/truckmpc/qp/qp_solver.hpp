@@ -192,6 +192,10 @@ class QpSolver {
   Eigen::VectorXd x_, f_eff_, d_, z_, r_, u_, w_, np_, cx_, x_prev_;
   Eigen::VectorXd row_scale_, eq_scale_;  // 1 / ||row||, 0 for a zero row
   Eigen::VectorXd lo_, hi_;               // scaled row bounds then variable bounds (+-inf if none)
+  Eigen::VectorXd lo_tol_, hi_tol_;       // the same, widened by the primal tolerance
+  Eigen::VectorXd inactive_;              // 1 for an inactive row or bound, 0 for an active one
+  Eigen::VectorXd score_;                 // violation of each row and bound in the last scan
+  Eigen::VectorXd ones_;                  // n ones: the "row scale" of the bounds
   struct WarmEntry {
     int first = 0;  // index of the first nonzero of the normal
     int id = 0;
