@@ -318,25 +318,97 @@ void inverseTransposeKernel(const double* l, int n, double* __restrict coef,
   }
 }
 
-// out[i] = sum_j a(i, j)^2 for a column-major rows x cols matrix; four columns per sweep, so
-// that out is read and written once per four columns.
+// The sparsity pattern of C at the granularity of blocks of kRowBlock rows by groups of four
+// columns: the rows of a condensed MPC problem that belong to early time steps do not depend on
+// the late inputs, so many blocks are zero and the violation scan C x skips them.
+constexpr int kRowBlock = 16;
+
+int numRowBlocks(int rows) {
+  return (rows + kRowBlock - 1) / kRowBlock;
+}
+int numColumnGroups(int cols) {
+  return (cols + 3) / 4;
+}
+
+// out[i] = sum_j a(i, j)^2 for a column-major rows x cols matrix, four columns per sweep; when
+// pattern is not null, pattern[g * blocks + b] = 1 if the block b of the column group g has a
+// nonzero entry (or a NaN), else 0.
 TRUCKMPC_QP_MULTIVERSION
-void sumSquaresOfRows(const double* a, int rows, int cols, double* __restrict out) noexcept {
+void sumSquaresOfRows(const double* a, int rows, int cols, double* __restrict out,
+                      std::uint8_t* __restrict pattern) noexcept {
   for (int i = 0; i < rows; ++i) out[i] = 0.0;
   const auto ld = static_cast<std::ptrdiff_t>(rows);
-  int j = 0;
-  for (; j + 4 <= cols; j += 4) {
-    const double* __restrict c0 = a + j * ld;
-    const double* __restrict c1 = c0 + ld;
-    const double* __restrict c2 = c1 + ld;
-    const double* __restrict c3 = c2 + ld;
-    for (int i = 0; i < rows; ++i) {
-      out[i] += (c0[i] * c0[i] + c1[i] * c1[i]) + (c2[i] * c2[i] + c3[i] * c3[i]);
+  const int blocks = numRowBlocks(rows);
+  for (int g = 0; g < numColumnGroups(cols); ++g) {
+    const int j = 4 * g, width = std::min(4, cols - j);
+    const double* c0 = a + j * ld;
+    for (int b = 0; b < blocks; ++b) {
+      const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
+      double block_sum = 0.0;
+      if (width == 4 && i1 - i0 == kRowBlock) {
+        Vec4 sum4 = TRUCKMPC_SPLAT4(0.0);
+        for (int i = i0; i < i1; i += 4) {
+          const Vec4 a0 = TRUCKMPC_LOAD4(c0 + i), a1 = TRUCKMPC_LOAD4(c0 + ld + i),
+                     a2 = TRUCKMPC_LOAD4(c0 + 2 * ld + i), a3 = TRUCKMPC_LOAD4(c0 + 3 * ld + i);
+          const Vec4 sq = (a0 * a0 + a1 * a1) + (a2 * a2 + a3 * a3);
+          TRUCKMPC_STORE4(out + i, TRUCKMPC_LOAD4(out + i) + sq);
+          sum4 += sq;
+        }
+        block_sum = (sum4[0] + sum4[1]) + (sum4[2] + sum4[3]);
+      } else {
+        for (int i = i0; i < i1; ++i) {
+          double sq = 0.0;
+          for (int c = 0; c < width; ++c) sq += c0[c * ld + i] * c0[c * ld + i];
+          out[i] += sq;
+          block_sum += sq;
+        }
+      }
+      if (pattern != nullptr) pattern[g * blocks + b] = block_sum != 0.0 ? 1 : 0;
     }
   }
-  for (; j < cols; ++j) {
-    const double* __restrict c0 = a + j * ld;
-    for (int i = 0; i < rows; ++i) out[i] += c0[i] * c0[i];
+}
+
+// y = A x for a column-major rows x cols matrix with the block pattern of sumSquaresOfRows: the
+// zero blocks are skipped.
+TRUCKMPC_QP_MULTIVERSION
+void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* __restrict pattern,
+                     const double* __restrict x, double* __restrict y) noexcept {
+  for (int i = 0; i < rows; ++i) y[i] = 0.0;
+  const auto ld = static_cast<std::ptrdiff_t>(rows);
+  const int blocks = numRowBlocks(rows);
+  for (int g = 0; g < numColumnGroups(cols); ++g) {
+    const int j = 4 * g, width = std::min(4, cols - j);
+    const double* c0 = a + j * ld;
+    const std::uint8_t* flags = pattern + g * blocks;
+    if (width == 4) {
+      const Vec4 x0 = TRUCKMPC_SPLAT4(x[j]), x1 = TRUCKMPC_SPLAT4(x[j + 1]),
+                 x2 = TRUCKMPC_SPLAT4(x[j + 2]), x3 = TRUCKMPC_SPLAT4(x[j + 3]);
+      for (int b = 0; b < blocks; ++b) {
+        if (flags[b] == 0) continue;
+        const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
+        int i = i0;
+        for (; i + 4 <= i1; i += 4) {
+          const Vec4 sum =
+              (TRUCKMPC_LOAD4(c0 + i) * x0 + TRUCKMPC_LOAD4(c0 + ld + i) * x1) +
+              (TRUCKMPC_LOAD4(c0 + 2 * ld + i) * x2 + TRUCKMPC_LOAD4(c0 + 3 * ld + i) * x3);
+          TRUCKMPC_STORE4(y + i, TRUCKMPC_LOAD4(y + i) + sum);
+        }
+        for (; i < i1; ++i) {
+          y[i] += (c0[i] * x[j] + c0[ld + i] * x[j + 1]) +
+                  (c0[2 * ld + i] * x[j + 2] + c0[3 * ld + i] * x[j + 3]);
+        }
+      }
+    } else {
+      for (int b = 0; b < blocks; ++b) {
+        if (flags[b] == 0) continue;
+        const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
+        for (int c = 0; c < width; ++c) {
+          const double xc = x[j + c];
+          const double* col = c0 + c * ld;
+          for (int i = i0; i < i1; ++i) y[i] += col[i] * xc;
+        }
+      }
+    }
   }
 }
 
@@ -435,6 +507,7 @@ QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
   score_.setZero(n_ineq + n);
   ones_.setOnes(n);
   warm_order_.assign(static_cast<std::size_t>(n + n_ineq), WarmEntry{});
+  c_pattern_.assign(static_cast<std::size_t>(numColumnGroups(n)) * numRowBlocks(n_ineq), 1);
   run_start_.assign(kMaxRuns, 0);
   run_len_.assign(kMaxRuns, 0);
   active_id_.assign(n, -1);
@@ -474,8 +547,8 @@ bool QpSolver::dimensionsMatch(const QpProblem& p) const noexcept {
 // Scales every row of A_eq and C to unit Euclidean norm (the scale is undone in the
 // multipliers). A non-finite norm means a NaN or Inf entry (or an overflow): invalid input.
 bool QpSolver::scaleRows(const QpProblem& p) noexcept {
-  sumSquaresOfRows(p.C.data(), n_ineq_, n_, row_scale_.data());
-  sumSquaresOfRows(p.A_eq.data(), n_eq_, n_, eq_scale_.data());
+  sumSquaresOfRows(p.C.data(), n_ineq_, n_, row_scale_.data(), c_pattern_.data());
+  sumSquaresOfRows(p.A_eq.data(), n_eq_, n_, eq_scale_.data(), nullptr);
   return inverseRootsOrZero(row_scale_.data(), n_ineq_) &&
          inverseRootsOrZero(eq_scale_.data(), n_eq_);
 }
@@ -752,7 +825,7 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
   const double dep2 = settings_.linear_dependence_tolerance * settings_.linear_dependence_tolerance;
   bool refined = false;
   while (true) {
-    if (m > 0) gemvColumnMajor(p.C.data(), m, n, x_.data(), cx_.data());
+    if (m > 0) gemvBlockSparse(p.C.data(), m, n, c_pattern_.data(), x_.data(), cx_.data());
     // The most violated inactive constraint (ties to the lowest id), rows and bounds alike.
     const double* lo_t = lo_tol_.data();
     const double* hi_t = hi_tol_.data();

@@ -201,6 +201,7 @@ class QpSolver {
     int id = 0;
     int side = 0;
   };
+  std::vector<std::uint8_t> c_pattern_;   // nonzero blocks of C (see sumSquaresOfRows)
   std::vector<WarmEntry> warm_order_;     // the warm-start constraints in the order of addition
   static constexpr int kMaxRuns = 8;      // runs of nonzeros of a row handled sparsely
   std::vector<int> run_start_, run_len_;  // the runs of the current row normal
