@@ -57,9 +57,11 @@ foreach(module ${TRUCKMPC_MODULES})
     TRUCKMPC_DATA_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/truckmpc")
   list(APPEND TRUCKMPC_MODULE_TARGETS ${t})
 endforeach()
-# The QP solver never reads errno: without it, sqrt in the row-scaling loop vectorises.
+# The QP solver reads neither errno nor the floating-point exception flags: without them, sqrt
+# and the branch-free selects of its scans vectorise (results are unchanged: no reassociation).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/qp/qp_solver.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/qp/qp_solver.cpp PROPERTIES
+    COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 endif()
 # The whole library, as users link it.
 add_library(truckmpc INTERFACE)

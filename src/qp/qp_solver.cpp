@@ -44,18 +44,17 @@ void requireAtLeastOne(const char* name, int value) {
   }
 }
 
+// Without an early exit, so that the loops vectorise: x * 0 is NaN exactly for NaN and +-Inf.
 bool allFinite(const Eigen::VectorXd& v) noexcept {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) return false;
-  }
-  return true;
+  double zero = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) zero += v[i] * 0.0;
+  return zero == 0.0;
 }
 
 bool noNaN(const Eigen::VectorXd& v) noexcept {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (std::isnan(v[i])) return false;
-  }
-  return true;
+  int nan = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) nan |= static_cast<int>(v[i] != v[i]);
+  return nan == 0;
 }
 
 // The hot loops are compiled twice, for AVX2 and for the baseline ISA, and dispatched at load
@@ -228,8 +227,9 @@ double violationScores(const double* __restrict v, const double* __restrict scal
                        double* __restrict score) noexcept {
   for (int i = 0; i < len; ++i) {
     const double vi = v[i] * scale[i];
-    const double below = vi < lo_t[i] ? lo[i] - vi : 0.0;
-    const double above = vi > hi_t[i] ? vi - hi[i] : 0.0;
+    const double dlo = lo[i] - vi, dhi = vi - hi[i];  // computed unconditionally: plain selects
+    const double below = vi < lo_t[i] ? dlo : 0.0;
+    const double above = vi > hi_t[i] ? dhi : 0.0;
     const double worst = below > above ? below : above;
     score[i] = inactive[i] > 0.0 ? worst : 0.0;
   }
@@ -242,6 +242,33 @@ double violationScores(const double* __restrict v, const double* __restrict scal
   double best = std::max(std::max(best4[0], best4[1]), std::max(best4[2], best4[3]));
   for (; i < len; ++i) best = std::max(best, score[i]);
   return best;
+}
+
+// lo, hi = l * scale, u * scale (+-inf where |bound| >= big or the row is zero), and the same
+// widened by tol * max(1, |bound|) (the violation thresholds). Returns true when some l > u or a
+// zero row's bounds exclude 0 (infeasible). Branch-free, so that it vectorises.
+TRUCKMPC_QP_MULTIVERSION
+bool scaledBounds(const double* __restrict l, const double* __restrict u,
+                  const double* __restrict scale, int len, double big, double tol,
+                  double* __restrict lo, double* __restrict hi, double* __restrict lo_t,
+                  double* __restrict hi_t) noexcept {
+  int bad = 0;
+  for (int i = 0; i < len; ++i) {
+    const double li = l[i], ui = u[i], s = scale[i];
+    const bool zero_row = s == 0.0;
+    const bool has_lo = li > -big, has_hi = ui < big;
+    bad |= static_cast<int>(li > ui);
+    bad |= static_cast<int>(zero_row & ((has_lo & (li > tol)) | (has_hi & (ui < -tol))));
+    const double ls = li * s, us = ui * s;  // computed unconditionally: plain selects
+    const double lo_i = has_lo & !zero_row ? ls : -kInf;
+    const double hi_i = has_hi & !zero_row ? us : kInf;
+    const double alo = std::abs(lo_i), ahi = std::abs(hi_i);
+    lo[i] = lo_i;
+    hi[i] = hi_i;
+    lo_t[i] = lo_i - tol * (alo > 1.0 ? alo : 1.0);
+    hi_t[i] = hi_i + tol * (ahi > 1.0 ? ahi : 1.0);
+  }
+  return bad != 0;
 }
 
 // H + shift I = L L' (left-looking Cholesky, lower triangle of h read); false when a pivot is
@@ -492,7 +519,6 @@ QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
   }
   settings_.validate();
   L_.setZero(n, n);
-  J0_.setZero(n, n);
   J_.setZero(n, n);
   R_.setZero(n, n);
   for (Eigen::VectorXd* v : {&x_, &f_eff_, &d_, &z_, &r_, &u_, &w_, &np_, &x_prev_}) v->setZero(n);
@@ -553,7 +579,7 @@ bool QpSolver::scaleRows(const QpProblem& p) noexcept {
          inverseRootsOrZero(eq_scale_.data(), n_eq_);
 }
 
-// H = L L' by a left-looking Cholesky on the lower triangle; J0 = L^{-T}. When a pivot is tiny
+// H = L L' by a left-looking Cholesky on the lower triangle; J = L^{-T}. When a pivot is tiny
 // (H singular to working precision) the factorisation is redone for H + rho I and the solve
 // runs proximal-point iterations.
 bool QpSolver::factorHessian(const QpProblem& p) noexcept {
@@ -573,8 +599,9 @@ bool QpSolver::factorHessian(const QpProblem& p) noexcept {
     rho_ = settings_.proximal_rho * max_diag;
     if (!cholesky(rho_)) return false;  // H has a negative eigenvalue below -rho: not convex
   }
-  // The strictly lower triangle of J0 stays zero from construction: only i >= j is written.
-  inverseTransposeKernel(L_.data(), n, np_.data(), J0_.data());
+  // L^{-T} straight into J_: the start of the solve (see resetFactorisation).
+  inverseTransposeKernel(L_.data(), n, np_.data(), J_.data());
+  j_is_inverse_ = true;
   return true;
 }
 
@@ -587,38 +614,25 @@ QpStatus QpSolver::prepareBounds(const QpProblem& p) noexcept {
       !noNaN(p.l_c) || !noNaN(p.u_c) || !noNaN(p.l) || !noNaN(p.u)) {
     return QpStatus::kInvalidInput;
   }
-  bool infeasible = false;
-  for (int i = 0; i < n_ineq_; ++i) {
-    const double l = p.l_c[i], u = p.u_c[i], s = row_scale_[i];
-    if (l > u) infeasible = true;
-    if (s == 0.0) {  // a zero row: 0 must lie within its bounds
-      if ((l > -big && l > tol) || (u < big && u < -tol)) infeasible = true;
-      lo_[i] = -kInf;
-      hi_[i] = kInf;
-      continue;
-    }
-    lo_[i] = l > -big ? l * s : -kInf;
-    hi_[i] = u < big ? u * s : kInf;
-  }
-  for (int j = 0; j < n_; ++j) {
-    const double l = p.l[j], u = p.u[j];
-    if (l > u) infeasible = true;
-    lo_[n_ineq_ + j] = l > -big ? l : -kInf;
-    hi_[n_ineq_ + j] = u < big ? u : kInf;
-  }
+  const bool rows_bad = scaledBounds(p.l_c.data(), p.u_c.data(), row_scale_.data(), n_ineq_, big,
+                                     tol, lo_.data(), hi_.data(), lo_tol_.data(), hi_tol_.data());
+  const bool bounds_bad =
+      scaledBounds(p.l.data(), p.u.data(), ones_.data(), n_, big, tol, lo_.data() + n_ineq_,
+                   hi_.data() + n_ineq_, lo_tol_.data() + n_ineq_, hi_tol_.data() + n_ineq_);
+  bool infeasible = rows_bad || bounds_bad;
   for (int i = 0; i < n_eq_; ++i) {
     if (eq_scale_[i] == 0.0 && std::abs(p.b_eq[i]) > tol) infeasible = true;
-  }
-  // A constraint counts as violated beyond tol * max(1, |bound|) (infinite bounds stay infinite).
-  for (int k = 0; k < n_ineq_ + n_; ++k) {
-    lo_tol_[k] = lo_[k] - tol * std::max(1.0, std::abs(lo_[k]));
-    hi_tol_[k] = hi_[k] + tol * std::max(1.0, std::abs(hi_[k]));
   }
   return infeasible ? QpStatus::kInfeasible : QpStatus::kSolved;
 }
 
 void QpSolver::resetFactorisation() noexcept {
-  J_ = J0_;
+  // Any J with J J' = H^{-1} starts the method, so the updated J of the last solve would do; the
+  // triangular L^{-T} is restored because it keeps the warm-start reflections short.
+  if (!j_is_inverse_) {
+    inverseTransposeKernel(L_.data(), n_, np_.data(), J_.data());
+    j_is_inverse_ = true;
+  }
   q_ = 0;
   q_eq_ = 0;
   std::fill(state_.begin(), state_.end(), std::int8_t{0});
@@ -683,6 +697,7 @@ void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
   const int n = n_;
   const int q = q_;
   double* d = d_.data();
+  j_is_inverse_ = false;
   double tail2 = 0.0;
   for (int k = q + 1; k < n; ++k) tail2 += d[k] * d[k];
   if (tail2 > 0.0) {
@@ -714,6 +729,7 @@ void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
 void QpSolver::dropPosition(int pos) noexcept {
   const int n = n_;
   const int q = q_;
+  j_is_inverse_ = false;
   state_[active_id_[pos]] = 0;
   inactive_[active_id_[pos] - n_eq_] = 1.0;  // only inequalities are dropped
   for (int j = pos; j < q - 1; ++j) {
@@ -920,6 +936,20 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
   }
 }
 
+// The index of the first nonzero of row i of C (n if none), skipping the column groups whose
+// block of rows is zero in the pattern (C is column-major: a row is read with a large stride).
+int QpSolver::firstNonzeroOfRow(const QpProblem& p, int i) const noexcept {
+  const int blocks = numRowBlocks(n_ineq_);
+  const int b = i / kRowBlock;
+  for (int g = 0; g < numColumnGroups(n_); ++g) {
+    if (c_pattern_[static_cast<std::size_t>(g) * blocks + b] == 0) continue;
+    for (int j = 4 * g; j < std::min(n_, 4 * g + 4); ++j) {
+      if (p.C(i, j) != 0.0) return j;
+    }
+  }
+  return n_;
+}
+
 bool QpSolver::sameWorkingSet(const WorkingSet& warm) const noexcept {
   for (int i = 0; i < n_ineq_; ++i) {
     const std::int8_t s = state_[n_eq_ + i];
@@ -994,8 +1024,8 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
     }
     if (warm != nullptr) {
       // The warm constraints by decreasing index of the first nonzero of their normal (a bound
-      // on x_j: j), ties by id. Row j of J0 = L^{-T} is zero left of column j, so a normal whose
-      // first nonzero is at p gives d = J' n zero on the columns of J0 left of p that earlier
+      // on x_j: j), ties by id. Row j of L^{-T} is zero left of column j, so a normal whose
+      // first nonzero is at p gives d = J' n zero on the columns of L^{-T} left of p that earlier
       // additions (all with first nonzeros >= p) left untouched: the reflection then mixes only
       // the columns q and p..n-1 of J. For the slacks and input-rate rows of an MPC problem that
       // is a few columns instead of all of them.
@@ -1013,9 +1043,7 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
         const bool lower = s == ActiveSide::kLower && lo_[i] > -kInf;
         const bool upper = s == ActiveSide::kUpper && hi_[i] < kInf;
         if (!lower && !upper) continue;
-        int first = 0;
-        while (first < n_ && p.C(i, first) == 0.0) ++first;
-        warm_order_[count++] = {first, n_eq_ + i, lower ? 1 : -1};
+        warm_order_[count++] = {firstNonzeroOfRow(p, i), n_eq_ + i, lower ? 1 : -1};
       }
       std::sort(warm_order_.begin(), warm_order_.begin() + count,
                 [](const WarmEntry& a, const WarmEntry& b) {

@@ -576,8 +576,17 @@ TEST(QpSolverWarmStart, SameHessianReusesFactorisation) {
     const QpResult& rc = cold.solve(p);
     ASSERT_EQ(rc.status, QpStatus::kSolved);
     const WorkingSet ws = solver.result().working_set;
-    const QpResult& rs =
-        k % 2 == 0 ? solver.resolveSameHessian(p, &ws) : solver.resolveSameHessian(p);
+    // The last working set (J and R kept), none (a cold start from the stored L^-T), or a
+    // different one (L^-T restored after the updates of the last solve, then the warm additions).
+    WorkingSet other = ws;
+    for (auto& side : other.bounds) side = ActiveSide::kInactive;
+    auto first_row = std::find_if(other.rows.begin(), other.rows.end(),
+                                  [](ActiveSide a) { return a != ActiveSide::kInactive; });
+    if (first_row != other.rows.end()) *first_row = ActiveSide::kInactive;
+    ASSERT_NE(other.size(), ws.size());
+    const QpResult& rs = k % 3 == 0   ? solver.resolveSameHessian(p, &ws)
+                         : k % 3 == 1 ? solver.resolveSameHessian(p)
+                                      : solver.resolveSameHessian(p, &other);
     ASSERT_EQ(rs.status, QpStatus::kSolved);
     EXPECT_LE((rs.x - rc.x).cwiseAbs().maxCoeff(),
               1e-8 * std::max(1.0, rc.x.cwiseAbs().maxCoeff()));

@@ -171,6 +171,7 @@ class QpSolver {
   int makeDualFeasible() noexcept;
   QpStatus dualIterations(int& iterations) noexcept;
   bool sameWorkingSet(const WorkingSet& warm) const noexcept;
+  int firstNonzeroOfRow(const QpProblem& p, int i) const noexcept;
   bool equalitiesConsistent() const noexcept;
   void finish(QpStatus status, const QpProblem& problem) noexcept;
 
@@ -181,14 +182,14 @@ class QpSolver {
   const QpProblem* problem_ = nullptr;  // the problem being solved (valid during a solve only)
   bool proximal_ = false;               // H singular: proximal-point iterations on H + rho I
   double rho_ = 0.0;
-  bool factor_valid_ = false;  // L_, J0_ hold the factorisation of the last H, scales of A_eq, C
+  bool factor_valid_ = false;  // L_ holds the factorisation of the last H, scales of A_eq, C
+  bool j_is_inverse_ = false;  // J_ equals L^{-T} (no constraint added or dropped since)
   bool active_valid_ = false;  // J_, R_ and the active list belong together
 
   // Constraint ids: [0, n_eq) equalities, [n_eq, n_eq + n_ineq) rows of C, then bounds.
-  Eigen::MatrixXd L_;   // Cholesky factor of H (+ rho I), lower triangle
-  Eigen::MatrixXd J0_;  // L^{-T}, upper triangular
-  Eigen::MatrixXd J_;   // L^{-T} Q
-  Eigen::MatrixXd R_;   // upper triangular, leading q x q block used
+  Eigen::MatrixXd L_;  // Cholesky factor of H (+ rho I), lower triangle
+  Eigen::MatrixXd J_;  // L^{-T} Q (= L^{-T}, upper triangular, right after the factorisation)
+  Eigen::MatrixXd R_;  // upper triangular, leading q x q block used
   Eigen::VectorXd x_, f_eff_, d_, z_, r_, u_, w_, np_, cx_, x_prev_;
   Eigen::VectorXd row_scale_, eq_scale_;  // 1 / ||row||, 0 for a zero row
   Eigen::VectorXd lo_, hi_;               // scaled row bounds then variable bounds (+-inf if none)
