@@ -245,8 +245,9 @@ double violationScores(const double* __restrict v, const double* __restrict scal
 }
 
 // lo, hi = l * scale, u * scale (+-inf where |bound| >= big or the row is zero), and the same
-// widened by tol * max(1, |bound|) (the violation thresholds). Returns true when some l > u or a
-// zero row's bounds exclude 0 (infeasible). Branch-free, so that it vectorises.
+// widened by tol * max(1, |bound|) (the violation thresholds). Returns true when some l > u, l =
+// +inf, u = -inf, or a zero row's bounds exclude 0 (infeasible). Branch-free, so that it
+// vectorises.
 TRUCKMPC_QP_MULTIVERSION
 bool scaledBounds(const double* __restrict l, const double* __restrict u,
                   const double* __restrict scale, int len, double big, double tol,
@@ -258,6 +259,7 @@ bool scaledBounds(const double* __restrict l, const double* __restrict u,
     const bool zero_row = s == 0.0;
     const bool has_lo = li > -big, has_hi = ui < big;
     bad |= static_cast<int>(li > ui);
+    bad |= static_cast<int>(li == kInf) | static_cast<int>(ui == -kInf);  // x >= +inf, x <= -inf
     bad |= static_cast<int>(zero_row & ((has_lo & (li > tol)) | (has_hi & (ui < -tol))));
     const double ls = li * s, us = ui * s;  // computed unconditionally: plain selects
     const double lo_i = has_lo & !zero_row ? ls : -kInf;
@@ -371,26 +373,33 @@ void sumSquaresOfRows(const double* a, int rows, int cols, double* __restrict ou
     const double* c0 = a + j * ld;
     for (int b = 0; b < blocks; ++b) {
       const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
-      double block_sum = 0.0;
+      // Whether the block has a nonzero entry, from the entries themselves: a square can
+      // underflow to 0 (|a| < 1.5e-162) although a * x does not.
+      bool nonzero = false;
       if (width == 4 && i1 - i0 == kRowBlock) {
-        Vec4 sum4 = TRUCKMPC_SPLAT4(0.0);
+        using Mask4 = decltype(Vec4{} != Vec4{});
+        const Vec4 zero = TRUCKMPC_SPLAT4(0.0);
+        Mask4 any = zero != zero;
         for (int i = i0; i < i1; i += 4) {
           const Vec4 a0 = TRUCKMPC_LOAD4(c0 + i), a1 = TRUCKMPC_LOAD4(c0 + ld + i),
                      a2 = TRUCKMPC_LOAD4(c0 + 2 * ld + i), a3 = TRUCKMPC_LOAD4(c0 + 3 * ld + i);
           const Vec4 sq = (a0 * a0 + a1 * a1) + (a2 * a2 + a3 * a3);
           TRUCKMPC_STORE4(out + i, TRUCKMPC_LOAD4(out + i) + sq);
-          sum4 += sq;
+          any |= (a0 != zero) | (a1 != zero) | (a2 != zero) | (a3 != zero);
         }
-        block_sum = (sum4[0] + sum4[1]) + (sum4[2] + sum4[3]);
+        nonzero = (any[0] | any[1] | any[2] | any[3]) != 0;
       } else {
         for (int i = i0; i < i1; ++i) {
           double sq = 0.0;
-          for (int c = 0; c < width; ++c) sq += c0[c * ld + i] * c0[c * ld + i];
+          for (int c = 0; c < width; ++c) {
+            const double v = c0[c * ld + i];
+            sq += v * v;
+            nonzero = nonzero || v != 0.0;
+          }
           out[i] += sq;
-          block_sum += sq;
         }
       }
-      if (pattern != nullptr) pattern[g * blocks + b] = block_sum != 0.0 ? 1 : 0;
+      if (pattern != nullptr) pattern[g * blocks + b] = nonzero ? 1 : 0;
     }
   }
 }
@@ -443,12 +452,14 @@ void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* __
 // an entry is not finite. Two plain loops (a zero gives +inf first), so that both vectorise.
 TRUCKMPC_QP_MULTIVERSION
 bool inverseRootsOrZero(double* v, int len) noexcept {
-  Vec4 partial = TRUCKMPC_SPLAT4(0.0);  // four independent sums: NaN and Inf propagate
+  // v * 0 is 0 for a finite entry and NaN for NaN or Inf, so the sum tests every entry without
+  // overflowing (a sum of the entries themselves could overflow with each one finite).
+  Vec4 partial = TRUCKMPC_SPLAT4(0.0);
   int i = 0;
-  for (; i + 4 <= len; i += 4) partial += TRUCKMPC_LOAD4(v + i);
+  for (; i + 4 <= len; i += 4) partial += TRUCKMPC_LOAD4(v + i) * 0.0;
   double total = (partial[0] + partial[1]) + (partial[2] + partial[3]);
-  for (; i < len; ++i) total += v[i];
-  if (!std::isfinite(total)) return false;
+  for (; i < len; ++i) total += v[i] * 0.0;
+  if (total != 0.0) return false;
   for (i = 0; i < len; ++i) v[i] = 1.0 / std::sqrt(v[i]);
   for (i = 0; i < len; ++i) v[i] = v[i] < kInf ? v[i] : 0.0;
   return true;
@@ -979,7 +990,7 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
   problem_ = &p;
   if (!dimensionsMatch(p) || (warm != nullptr && (static_cast<int>(warm->rows.size()) != n_ineq_ ||
                                                   static_cast<int>(warm->bounds.size()) != n_))) {
-    finish(QpStatus::kInvalidInput, p);
+    finishWithoutSolve(QpStatus::kInvalidInput);
     stamp();
     return result_;
   }
@@ -992,8 +1003,8 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
     factor_valid_ = status == QpStatus::kSolved;
   }
   if (status == QpStatus::kSolved) status = prepareBounds(p);
-  if (status != QpStatus::kSolved) {
-    finish(status, p);
+  if (status != QpStatus::kSolved) {  // invalid data or infeasible bounds: nothing was solved
+    finishWithoutSolve(status);
     stamp();
     return result_;
   }
@@ -1094,6 +1105,18 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm, bool r
   finish(status, p);
   stamp();
   return result_;
+}
+
+// A result that reports no x (zeros), no multipliers and an empty working set: for problems
+// rejected before the iterations, so that nothing of an earlier solve is passed on.
+void QpSolver::finishWithoutSolve(QpStatus status) noexcept {
+  result_.status = status;
+  result_.x.setZero();
+  result_.y_eq.setZero();
+  result_.y_c.setZero();
+  result_.y_bounds.setZero();
+  result_.objective = 0.0;
+  result_.working_set.clear();
 }
 
 void QpSolver::finish(QpStatus status, const QpProblem& p) noexcept {

@@ -372,6 +372,82 @@ TEST(QpSolverStatus, InfeasibleRowsAndBounds) {
   p = boxProblem();
   p.l[0] = 2.0;  // l > u
   EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+  // x >= +inf, x <= -inf, a row >= +inf or <= -inf cannot hold (they were once ignored).
+  p = boxProblem();
+  p.l[0] = p.u[0] = kInf;
+  EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+  p = boxProblem();
+  p.l[1] = p.u[1] = -kInf;
+  EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+  p = boxProblem();
+  p.l_c[0] = p.u_c[0] = kInf;
+  EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+  p = boxProblem();
+  p.u_c[0] = -kInf;
+  p.l_c[0] = -kInf;
+  EXPECT_EQ(solver.solve(p).status, QpStatus::kInfeasible);
+}
+
+// A problem rejected before the iterations reports nothing of the previous solve.
+TEST(QpSolverStatus, RejectedProblemCarriesNothingOver) {
+  QpSolver solver(2, 0, 1);
+  QpProblem p = boxProblem();
+  p.f.setZero();
+  p.l_c[0] = 1.5;  // min 1/2 ||x||^2 s.t. x1 + x2 >= 1.5: the row is active at (0.75, 0.75)
+  ASSERT_EQ(solver.solve(p).status, QpStatus::kSolved);
+  ASSERT_GT(solver.result().working_set.size(), 0);
+  p.l[0] = 2.0;  // l > u
+  const QpResult& r = solver.solve(p);
+  EXPECT_EQ(r.status, QpStatus::kInfeasible);
+  EXPECT_EQ(r.working_set.size(), 0);
+  EXPECT_EQ(r.y_c.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(r.x.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Extreme magnitudes in C: squared row norms that overflow only when summed over rows, and an
+// entry whose square underflows to 0 next to a normal one in the same row.
+QpProblem unboundedBox(int n, int m) {
+  QpProblem q;
+  q.H = Eigen::MatrixXd::Identity(n, n);
+  q.f = Eigen::VectorXd::Zero(n);
+  q.A_eq.resize(0, n);
+  q.b_eq.resize(0);
+  q.C = Eigen::MatrixXd::Zero(m, n);
+  q.l_c = Eigen::VectorXd::Constant(m, -kInf);
+  q.u_c = Eigen::VectorXd::Constant(m, kInf);
+  q.l = Eigen::VectorXd::Constant(n, -kInf);
+  q.u = Eigen::VectorXd::Constant(n, kInf);
+  return q;
+}
+
+TEST(QpSolverStatus, HugeRowEntries) {
+  {  // 1.2e154 x0 >= 1.2e154: each row norm^2 = 1.44e308 is finite, their sum is not
+    QpProblem q = unboundedBox(2, 2);
+    q.C(0, 0) = q.C(1, 1) = 1.2e154;
+    q.l_c[0] = 1.2e154;
+    QpSolver solver(2, 0, 2);
+    const QpResult& r = solver.solve(q);
+    ASSERT_EQ(r.status, QpStatus::kSolved);
+    EXPECT_NEAR(r.x[0], 1.0, 1e-12);
+    EXPECT_NEAR(r.x[1], 0.0, 1e-12);
+  }
+}
+
+TEST(QpSolverStatus, TinyRowEntries) {
+  {  // x0 + 1e-8 x4 <= 0 written as 1e-155 x0 + 1e-163 x4 <= 0, f4 = -1000: x4 = 1000 pushes the
+     // row up, so x0 = -1e-5 at the optimum. (1e-163)^2 underflows to 0: the row's block in
+     // columns 4..7 must still count as nonzero.
+    QpProblem q = unboundedBox(5, 1);
+    q.C(0, 0) = 1e-155;
+    q.C(0, 4) = 1e-163;
+    q.u_c[0] = 0.0;
+    q.f[4] = -1e3;
+    QpSolver solver(5, 0, 1);
+    const QpResult& r = solver.solve(q);
+    ASSERT_EQ(r.status, QpStatus::kSolved);
+    EXPECT_LE(r.x[0] + 1e-8 * r.x[4], 1e-9);
+    EXPECT_NEAR(r.x[0], -1e-5, 1e-9);
+  }
 }
 
 TEST(QpSolverStatus, InfeasibleEqualities) {

@@ -174,6 +174,7 @@ class QpSolver {
   int firstNonzeroOfRow(const QpProblem& p, int i) const noexcept;
   bool equalitiesConsistent() const noexcept;
   void finish(QpStatus status, const QpProblem& problem) noexcept;
+  void finishWithoutSolve(QpStatus status) noexcept;
 
   int n_, n_eq_, n_ineq_;
   QpSettings settings_;
