@@ -72,8 +72,9 @@ struct QpSettings {
 ///   min 1/2 x'Hx + f'x + objective_constant
 ///   s.t. A_eq x = b_eq,  l_c <= C x <= u_c,  l <= x <= u
 /// with H symmetric positive semidefinite (n x n), A_eq (n_eq x n), C (n_ineq x n). Entries of
-/// l_c, u_c, l, u may be +-infinity (or any |v| >= QpSettings::infinity). Only the lower triangle
-/// of H is read.
+/// l_c, u_c, l, u may be +-infinity: a lower bound <= -QpSettings::infinity or an upper bound
+/// >= +QpSettings::infinity is no bound; a lower bound of +inf or an upper bound of -inf is
+/// infeasible. Only the lower triangle of H is read.
 struct QpProblem {
   Eigen::MatrixXd H;                ///< Hessian, n x n
   Eigen::VectorXd f;                ///< linear cost, n
