@@ -465,6 +465,18 @@ bool inverseRootsOrZero(double* v, int len) noexcept {
   return true;
 }
 
+// b <- R^{-1} b for the leading q x q block of the upper-triangular column-major R (leading
+// dimension ld): column-oriented, so that each update is a contiguous AXPY on a column of R.
+TRUCKMPC_QP_MULTIVERSION
+void upperSolve(const double* r, int ld, int q, double* __restrict b) noexcept {
+  for (int i = q - 1; i >= 0; --i) {
+    const double* __restrict ri = r + static_cast<std::ptrdiff_t>(i) * ld;
+    const double bi = b[i] / ri[i];
+    b[i] = bi;
+    for (int k = 0; k < i; ++k) b[k] -= bi * ri[k];
+  }
+}
+
 // The Givens-like transform of Powell (1985) on two columns: (a, b) <- (cc a + ss b,
 // xny (a + a_new) - b), with xny = ss / (1 + cc) and cc >= 0.
 TRUCKMPC_QP_MULTIVERSION
@@ -691,7 +703,16 @@ void QpSolver::computeD(int id, int side) noexcept {
     nnz += e - k;
     k = e;
   }
-  if (runs <= kMaxRuns && 4 * nnz <= n_) {
+  if (nnz <= 4) {  // a few nonzeros: d = sum_k n_k J(k, :), a combination of rows of J
+    d_.setZero();
+    for (int r = 0; r < std::min(runs, kMaxRuns); ++r) {
+      for (int k = run_start_[r]; k < run_start_[r] + run_len_[r]; ++k) {
+        const double nk = np_[k];
+        const double* row = J_.data() + k;
+        for (int j = 0; j < n_; ++j) d_[j] += nk * row[static_cast<Eigen::Index>(j) * n_];
+      }
+    }
+  } else if (runs <= kMaxRuns && 4 * nnz <= n_) {
     gemvTransposedRuns(J_.data(), n_, n_, np_.data(), run_start_.data(), run_len_.data(), runs,
                        d_.data());
   } else {
@@ -796,11 +817,8 @@ void QpSolver::recomputePrimalDual() noexcept {
   for (int i = 0; i < q; ++i) d_[i] = v[i];
   for (int i = q; i < n; ++i) d_[i] = -w_[i];
   gemvColumnMajor(J_.data(), n, n, d_.data(), x_.data());
-  for (int i = q - 1; i >= 0; --i) {  // back substitution with R
-    double sum = v[i] + w_[i];
-    for (int k = i + 1; k < q; ++k) sum -= R_(i, k) * u_[k];
-    u_[i] = sum / R_(i, i);
-  }
+  for (int i = 0; i < q; ++i) u_[i] = v[i] + w_[i];
+  upperSolve(R_.data(), n, q, u_.data());  // R u = v + w1
 }
 
 // Drops inequalities with a negative multiplier (the most negative first) until the point is
@@ -900,13 +918,10 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
       for (int k = q; k < n; ++k) dz2 += d_[k] * d_[k];
       d2 += dz2;
       // r = R^{-1} d1
+      for (int i = 0; i < q; ++i) r_[i] = d_[i];
+      upperSolve(R_.data(), n, q, r_.data());
       double rmax = 1.0;
-      for (int i = q - 1; i >= 0; --i) {
-        double sum = d_[i];
-        for (int k = i + 1; k < q; ++k) sum -= R_(i, k) * r_[k];
-        r_[i] = sum / R_(i, i);
-        rmax = std::max(rmax, std::abs(r_[i]));
-      }
+      for (int i = 0; i < q; ++i) rmax = std::max(rmax, std::abs(r_[i]));
       const double rtol = kDirectionTolerance * rmax;
       double t1 = kInf;
       int block = -1;
