@@ -254,92 +254,59 @@ void setCounters(benchmark::State& state, const MpcQpBuilder& b, double iteratio
   state.counters["active"] = active;
 }
 
-void BM_Cold(benchmark::State& state) {
+// Cycles through the sequence from problem `first` (back to `first` at the end), timing
+// solve(solver, k) alone for problem k, which is loaded into `current` first.
+template <class Solve>
+void runSequence(benchmark::State& state, bool lti, std::size_t first, Solve solve) {
   const int horizon = static_cast<int>(state.range(0));
-  const Sequence seq = makeSequence(horizon, false);
+  const Sequence seq = makeSequence(horizon, lti);
   const MpcQpBuilder b(horizon);
   QpSolver solver(b.n(), 0, b.m());
   QpProblem current = seq.problems[0];
-  size_t k = 0;
+  if (first > 0) solver.solve(current);
+  std::size_t k = first;
   double iterations = 0, solves = 0;
   for (auto _ : state) {
     load(current, seq.problems[k]);
     const auto t0 = Clock::now();
-    const QpResult& r = solver.solve(current);
+    const QpResult& r = solve(solver, current, seq, k);
     benchmark::DoNotOptimize(r.x.data());
     state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
     iterations += r.iterations;
     ++solves;
-    k = (k + 1) % seq.problems.size();
+    k = k + 1 < seq.problems.size() ? k + 1 : first;
   }
   setCounters(state, b, iterations, solves, seq.active);
 }
 
+const QpResult& coldSolve(QpSolver& solver, const QpProblem& p, const Sequence&, std::size_t) {
+  return solver.solve(p);
+}
+
+void BM_Cold(benchmark::State& state) {
+  runSequence(state, false, 0, coldSolve);
+}
+
+// Each problem from the working set of the previous one.
 void BM_Warm(benchmark::State& state) {
-  const int horizon = static_cast<int>(state.range(0));
-  const Sequence seq = makeSequence(horizon, false);
-  const MpcQpBuilder b(horizon);
-  QpSolver solver(b.n(), 0, b.m());
-  QpProblem current = seq.problems[0];
-  size_t k = 1;
-  double iterations = 0, solves = 0;
-  for (auto _ : state) {
-    load(current, seq.problems[k]);
-    const auto t0 = Clock::now();
-    const QpResult& r = solver.solve(current, seq.previous_ws[k]);
-    benchmark::DoNotOptimize(r.x.data());
-    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
-    iterations += r.iterations;
-    ++solves;
-    k = k + 1 < seq.problems.size() ? k + 1 : 1;
-  }
-  setCounters(state, b, iterations, solves, seq.active);
+  runSequence(state, false, 1,
+              [](QpSolver& solver, const QpProblem& p, const Sequence& seq,
+                 std::size_t k) -> const QpResult& { return solver.solve(p, seq.previous_ws[k]); });
 }
 
 // Same H, A_eq, C; only f and the row bounds change (an LTI model): the factorisation of H and
 // of the working set of the previous solve are reused.
 void BM_SameHessian(benchmark::State& state) {
-  const int horizon = static_cast<int>(state.range(0));
-  const Sequence seq = makeSequence(horizon, true);
-  const MpcQpBuilder b(horizon);
-  QpSolver solver(b.n(), 0, b.m());
-  QpProblem current = seq.problems[0];
-  solver.solve(current);
-  size_t k = 1;
-  double iterations = 0, solves = 0;
-  for (auto _ : state) {
-    load(current, seq.problems[k]);
-    const auto t0 = Clock::now();
-    const QpResult& r = solver.resolveSameHessian(current, &solver.result().working_set);
-    benchmark::DoNotOptimize(r.x.data());
-    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
-    iterations += r.iterations;
-    ++solves;
-    k = k + 1 < seq.problems.size() ? k + 1 : 1;
-  }
-  setCounters(state, b, iterations, solves, seq.active);
+  runSequence(
+      state, true, 1,
+      [](QpSolver& solver, const QpProblem& p, const Sequence&, std::size_t) -> const QpResult& {
+        return solver.resolveSameHessian(p, &solver.result().working_set);
+      });
 }
 
 // The LTI sequence solved cold, for comparison with BM_SameHessian.
 void BM_ColdLti(benchmark::State& state) {
-  const int horizon = static_cast<int>(state.range(0));
-  const Sequence seq = makeSequence(horizon, true);
-  const MpcQpBuilder b(horizon);
-  QpSolver solver(b.n(), 0, b.m());
-  QpProblem current = seq.problems[0];
-  size_t k = 0;
-  double iterations = 0, solves = 0;
-  for (auto _ : state) {
-    load(current, seq.problems[k]);
-    const auto t0 = Clock::now();
-    const QpResult& r = solver.solve(current);
-    benchmark::DoNotOptimize(r.x.data());
-    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
-    iterations += r.iterations;
-    ++solves;
-    k = (k + 1) % seq.problems.size();
-  }
-  setCounters(state, b, iterations, solves, seq.active);
+  runSequence(state, true, 0, coldSolve);
 }
 
 #define HORIZONS ->Arg(5)->Arg(10)->Arg(18)->Arg(25)->Arg(30)->Arg(40)->Arg(50)

@@ -537,17 +537,10 @@ TEST(QpSolverStatus, InvalidInput) {
     for (int j = 0; j <= i; ++j) {
       for (double bad : {nan, kInf}) {
         QpSolver four(4, 0, 0);
-        QpProblem q;
-        q.H = Eigen::MatrixXd::Identity(4, 4) * 2.0;
+        QpProblem q = unboundedBox(4, 0);
+        q.H *= 2.0;
         q.H(3, 0) = q.H(0, 3) = 0.5;
-        q.f = Eigen::VectorXd::Ones(4);
-        q.A_eq.resize(0, 4);
-        q.b_eq.resize(0);
-        q.C.resize(0, 4);
-        q.l_c.resize(0);
-        q.u_c.resize(0);
-        q.l = Eigen::VectorXd::Constant(4, -kInf);
-        q.u = Eigen::VectorXd::Constant(4, kInf);
+        q.f.setOnes();
         ASSERT_EQ(four.solve(q).status, QpStatus::kSolved);
         q.H(i, j) = bad;
         EXPECT_EQ(four.solve(q).status, QpStatus::kInvalidInput)
