@@ -106,6 +106,9 @@ struct OtherVehicle {
   double heading_rad = 0.0;  ///< heading [rad]
   double speed_mps = 0.0;    ///< speed along its heading [m/s]
   double width_m = 2.55;     ///< W_P [m]
+  /// Body length, bumper to bumper; (x_m, y_m) is the centre of its footprint. 0 = a point (the
+  /// thesis' position-to-position distance) [m].
+  double length_m = 0.0;
   /// Optional predicted positions at t_0 + i T_s, i = 0..H (size H+1); empty: constant velocity.
   std::span<const Eigen::Vector2d> predicted_xy;
 };
