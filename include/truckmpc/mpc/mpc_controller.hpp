@@ -72,6 +72,11 @@ struct MpcSettings {
   double headway_s = 1.0;              ///< h_safe [s]
   double standstill_distance_m = 5.0;  ///< r_safe [m]
   double lateral_clearance_m = 0.5;    ///< y_safe: extra side clearance when passing [m]
+  /// Gaps measured bumper to bumper: from our front bumper (l_f + front_overhang_m of the vehicle
+  /// file ahead of the CoG; the CoG itself when the file gives no length) to the other vehicle's
+  /// rear (length_m / 2 behind its centre). false: reference point to reference point, as the
+  /// thesis' eq. 3.28 (x_P - x_v).
+  bool gap_between_bumpers = true;
   /// Constraint tightening: from the third predicted step on, the gap must exceed d_safe by this
   /// margin, so that a small plant-model mismatch cannot push the nearly uncontrollable second
   /// step (its position depends on a_0 only through T_s^2) past d_safe and make the QP
