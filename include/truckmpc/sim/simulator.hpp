@@ -180,6 +180,13 @@ struct RunMetrics {
   double min_gap_margin_m = NAN;      ///< min(gap - d_safe) while it applies
   int safe_distance_violations = 0;   ///< control instants with gap < d_safe
   double time_to_trajectory_s = NAN;  ///< after which |lateral error| < 0.1 m for good
+  // Safety in traffic, plant truth at every plant step (filled by the simulator).
+  int collisions = 0;                     ///< other vehicles our footprint overlapped
+  double first_collision_s = NAN;         ///< time of the first overlap; the run ends there
+  double min_time_to_collision_s = NAN;   ///< min bumper gap / closing speed, while closing [s]
+  double min_bumper_gap_m = NAN;          ///< min bumper-to-bumper gap along the path, our lane [m]
+  double emergency_braking_s = 0.0;       ///< time with the command below accel_min_mps2 [s]
+  double min_speed_mps = NAN;             ///< smallest plant v_x; negative = it reversed [m/s]
   int qp_failures = 0;
   int fallback_steps = 0;
   Stats controller_step_us;
