@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "truckmpc/mpc/mpc_controller.hpp"
@@ -39,7 +40,9 @@ Loop makeReference(int n, double dt, double L) {
   return l;
 }
 
-void runSteps(benchmark::State& st, bool soft_bounds) {
+// With a lead vehicle (the safety layer's rows active): none, or one that starts 30 m ahead at
+// 9 m/s, 1 m/s slower than the reference, so that the safe distance binds after a while.
+void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false) {
   const int H = static_cast<int>(st.range(0));
   const auto params = vehicle::loadDefaultTruck();
   mpc::MpcSettings s;
@@ -53,6 +56,13 @@ void runSteps(benchmark::State& st, bool soft_bounds) {
   z[kY] += 0.3;
   Input u_prev = ref.u_ref[0];
   int k = 0;
+  mpc::OtherVehicle lead;
+  auto resetLead = [&] {
+    lead.x_m = ref.z_ref[0][kX] + 30.0;
+    lead.y_m = ref.z_ref[0][kY];
+    lead.speed_mps = 9.0;
+  };
+  resetLead();
   std::vector<double> times;
   times.reserve(1 << 20);
   mpc::MpcTiming sum;
@@ -62,6 +72,7 @@ void runSteps(benchmark::State& st, bool soft_bounds) {
     in.z_ref = std::span<const State>(ref.z_ref).subspan(k, H + 1);
     in.u_ref = std::span<const Input>(ref.u_ref).subspan(k, H + 1);
     in.u_prev = u_prev;
+    if (lead_vehicle) in.vehicles = std::span<const mpc::OtherVehicle>(&lead, 1);
     const auto& r = ctrl.step(in);
     st.PauseTiming();
     times.push_back(r.timing.total_us);
@@ -72,11 +83,16 @@ void runSteps(benchmark::State& st, bool soft_bounds) {
     sum.total_us += r.timing.total_us;
     z = plant.step(z, r.u, s.dt_s);
     u_prev = r.u;
-    if (++k >= n) {  // restart the run
+    // The lead follows the road's shape 30 m ahead of the reference point, 1 m/s slower.
+    lead.x_m += s.dt_s * lead.speed_mps;
+    lead.y_m = 3.0 * std::sin(lead.x_m / 40.0);
+    lead.heading_rad = std::atan(3.0 / 40.0 * std::cos(lead.x_m / 40.0));
+    if (++k >= n || lead.x_m - z[kX] < 5.0) {  // restart the run
       k = 0;
       z = ref.z_ref[0];
       z[kY] += 0.3;
       u_prev = ref.u_ref[0];
+      resetLead();
       ctrl.reset();
     }
     st.ResumeTiming();
@@ -100,7 +116,12 @@ void BM_MpcStep(benchmark::State& st) {
 void BM_MpcStepNoSoftBounds(benchmark::State& st) {
   runSteps(st, false);
 }
+// The safety layer's rows active: following a slower vehicle.
+void BM_MpcStepFollowing(benchmark::State& st) {
+  runSteps(st, true, true);
+}
 BENCHMARK(BM_MpcStepNoSoftBounds)->Arg(18)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcStepFollowing)->Arg(18)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcStep)
     ->Arg(5)
     ->Arg(10)

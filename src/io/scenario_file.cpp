@@ -106,10 +106,22 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.terminal_closing_time_s =
       c.number("terminal_closing_time_s", -kInf, kInf, s.terminal_closing_time_s);
   s.emergency_decel_mps2 = c.number("emergency_decel_mps2", -kInf, kInf, s.emergency_decel_mps2);
+  s.gap_between_bumpers = c.boolean("gap_between_bumpers", s.gap_between_bumpers);
+  s.emergency_braking = c.boolean("emergency_braking", s.emergency_braking);
+  s.lead_brake_decel_mps2 = c.number("lead_brake_decel_mps2", -kInf, kInf, s.lead_brake_decel_mps2);
+  s.collision_gap_m = c.number("collision_gap_m", -kInf, kInf, s.collision_gap_m);
+  s.safety_weight = c.number("safety_weight", -kInf, kInf, s.safety_weight);
+  s.safe_distance_weight = c.number("safe_distance_weight", -kInf, kInf, s.safe_distance_weight);
+  s.comfort_decel_weight = c.number("comfort_decel_weight", -kInf, kInf, s.comfort_decel_weight);
+  s.standstill_speed_mps = c.number("standstill_speed_mps", -kInf, kInf, s.standstill_speed_mps);
+  s.drive_off_speed_mps = c.number("drive_off_speed_mps", -kInf, kInf, s.drive_off_speed_mps);
+  s.standstill_hold_decel_mps2 =
+      c.number("standstill_hold_decel_mps2", -kInf, kInf, s.standstill_hold_decel_mps2);
   s.affine_residual = c.boolean("affine_residual", s.affine_residual);
   s.prediction_substeps =
       static_cast<int>(c.integer("prediction_substeps", 0, 100000, s.prediction_substeps));
   s.warm_start = c.boolean("warm_start", s.warm_start);
+  s.warm_start_shift = c.boolean("warm_start_shift", s.warm_start_shift);
   s.model.heading = headingMode(c, "heading", s.model.heading);
   s.model.integrator = integrator(c, "integrator", s.model.integrator);
   c.finish();

@@ -91,9 +91,21 @@ void MpcSettings::validate(const std::string& p) const {
   range(p, "distance_margin_m", distance_margin_m, 0.0, 10.0);
   range(p, "terminal_closing_time_s", terminal_closing_time_s, 0.0, 20.0);
   range(p, "max_vehicles", max_vehicles, 0, 16);
-  // A fallback below the QP's own acceleration bound would make every later QP infeasible through
-  // the first-step rate limit.
-  range(p, "emergency_decel_mps2", emergency_decel_mps2, 0.0, -accel_min_mps2, true);
+  // Without the safety layer the fallback brakes at most at -accel_min_mps2: below the QP's own
+  // bound every later QP would be infeasible through the first-step rate limit.
+  range(p, "emergency_decel_mps2", emergency_decel_mps2, 0.0, 20.0, true);
+  if (emergency_braking) {
+    requireSetting(emergency_decel_mps2 >= -accel_min_mps2, kOwner, p + "emergency_decel_mps2",
+                   emergency_decel_mps2, ">= -accel_min_mps2 (the comfort deceleration)");
+  }
+  range(p, "lead_brake_decel_mps2", lead_brake_decel_mps2, 0.0, 20.0, true);
+  range(p, "collision_gap_m", collision_gap_m, 0.0, 100.0);
+  range(p, "safety_weight", safety_weight, 0.0, 1e9, true);
+  range(p, "safe_distance_weight", safe_distance_weight, 0.0, 1e9, true);
+  range(p, "comfort_decel_weight", comfort_decel_weight, 0.0, 1e9, true);
+  range(p, "standstill_speed_mps", standstill_speed_mps, 0.0, 5.0);
+  range(p, "drive_off_speed_mps", drive_off_speed_mps, 0.0, 10.0);
+  range(p, "standstill_hold_decel_mps2", standstill_hold_decel_mps2, 0.0, 20.0);
   requireSetting(prediction_substeps >= 1 && prediction_substeps <= 64 &&
                      (prediction_substeps & (prediction_substeps - 1)) == 0,
                  kOwner, p + "prediction_substeps", prediction_substeps,
@@ -132,6 +144,12 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
                              std::shared_ptr<const PredictionModel> model)
     : model_(std::move(model)),
       own_half_width_m_(0.5 * params.chassis.width_m),
+      own_front_m_(settings.gap_between_bumpers && params.chassis.length_m > 0.0
+                       ? params.chassis.lf_m + params.chassis.front_overhang_m
+                       : 0.0),
+      own_rear_m_(settings.gap_between_bumpers && params.chassis.length_m > 0.0
+                      ? params.chassis.length_m - own_front_m_
+                      : 0.0),
       settings_(settings) {
   settings_.validate();
   if (!model_) throw std::invalid_argument("mpc prediction model is null");
@@ -167,10 +185,20 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
       if (i > 0) q.C(r, kNumInputs * (i - 1) + j) = -1.0;
     }
   }
-  for (int s = 0; s < kNumSlacks; ++s) {
-    q.H(nu + s, nu + s) = 2.0 * settings_.slack_weight_quadratic;
-    q.f(nu + s) = settings_.slack_weight_linear;
-    q.l(nu + s) = 0.0;
+  for (int s = nu; s < n; ++s) {
+    q.H(s, s) = 2.0 * settings_.slack_weight_quadratic;
+    q.f(s) = s < nu + kNumSlacks    ? settings_.slack_weight_linear
+             : s == l.slackDecel()  ? settings_.comfort_decel_weight
+             : s == l.slackSafety() ? settings_.safety_weight
+                                    : settings_.safe_distance_weight;
+    q.l(s) = 0.0;
+  }
+  // The safety layer's comfort-deceleration rows a~_i + eps_dec >= accel_min - a_ref,i.
+  if (settings_.emergency_braking) {
+    for (int i = 0; i < H; ++i) {
+      q.C(l.row_long + 2 * i, kNumInputs * i + kAccel) = 1.0;
+      q.C(l.row_long + 2 * i, l.slackDecel()) = 1.0;
+    }
   }
   result_.z_pred.assign(H + 1, State::Constant(std::numeric_limits<double>::quiet_NaN()));
   result_.u_pred.assign(H, Input::Zero());
@@ -194,6 +222,10 @@ const Eigen::VectorXd& MpcController::freeResponse() const {
   return ws_->cd.e;
 }
 
+detail::Footprint MpcController::footprint() const noexcept {
+  return {own_half_width_m_, own_front_m_, own_rear_m_};
+}
+
 void MpcController::reset() noexcept {
   ws_->plan.available = false;
 }
@@ -208,8 +240,12 @@ bool MpcController::inputIsValid(const MpcInput& in) const noexcept {
   for (std::size_t v = 0; ok && v < in.vehicles.size(); ++v) {
     const auto& o = in.vehicles[v];
     ok = std::isfinite(o.x_m) && std::isfinite(o.y_m) && std::isfinite(o.heading_rad) &&
-         std::isfinite(o.speed_mps) && std::isfinite(o.width_m) &&
-         (o.predicted_xy.empty() || static_cast<int>(o.predicted_xy.size()) >= H + 1);
+         std::isfinite(o.speed_mps) && std::isfinite(o.width_m) && std::isfinite(o.length_m) &&
+         std::isfinite(o.accel_mps2) &&
+         (o.predicted_xy.empty() || static_cast<int>(o.predicted_xy.size()) >= H + 1) &&
+         (!o.has_path_coordinates ||
+          (std::isfinite(o.path_s_m) && std::isfinite(o.path_d_m) &&
+           (o.predicted_path_s.empty() || static_cast<int>(o.predicted_path_s.size()) >= H + 1)));
   }
   return ok;
 }
@@ -219,8 +255,8 @@ bool MpcController::inputIsValid(const MpcInput& in) const noexcept {
 const MpcResult& MpcController::finishWithFallback(MpcStatus status, const MpcInput& in,
                                                    Clock::time_point t0) noexcept {
   auto& plan = ws_->plan;
-  detail::fallback(*model_, settings_, in.z0, result_.u, plan, status == MpcStatus::kFallback,
-                   result_);
+  detail::fallback(*model_, settings_, in, footprint(), result_.u, plan,
+                   status == MpcStatus::kFallback, result_);
   result_.status = status;
   if (plan.available && plan.age < settings_.horizon) ++plan.age;  // age >= H: run out
   result_.timing.total_us = microseconds(t0, Clock::now());
@@ -251,12 +287,13 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
   detail::inputRateRows(s, in, w.layout, w.qp);
   detail::stateErrorRows(s, w.layout, w.cd, w.qp);
   detail::lateralAccelRows(*model_, s, in, w.layout, w.lin, w.cd, w.plan, w.qp);
+  detail::longitudinalRows(s, in, w.layout, w.cd, w.qp);
   result_.constrained_vehicles =
-      detail::distanceRows(s, in, w.layout, w.cd, w.plan, own_half_width_m_, w.written, w.qp);
+      detail::distanceRows(s, in, w.layout, w.cd, w.plan, footprint(), w.written, w.qp);
   result_.distance_constraint_active = result_.constrained_vehicles > 0;
   const auto t3 = Clock::now();
-  const qp::QpResult& r =
-      detail::solve(w.layout, w.solver, w.qp, s.warm_start && w.plan.fresh(), w.warm);
+  const qp::QpResult& r = detail::solve(w.layout, w.solver, w.qp, s.warm_start && w.plan.fresh(),
+                                        s.warm_start_shift, w.warm);
   const auto t4 = Clock::now();
   result_.qp_status = r.status;
   result_.qp_iterations = r.iterations;
@@ -269,6 +306,14 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     return finishWithFallback(MpcStatus::kFallback, in, t0);
 
   detail::unpack(w.layout, in, w.cd, r, result_);
+  result_.emergency_braking = result_.u[kAccel] < s.accel_min_mps2 - 1e-9;
+  // Standstill: a plan that does not move off is replaced by holding the brake (no creep). The
+  // plan itself is kept for the next step's warm start and linearisation.
+  result_.standstill_hold = s.emergency_braking && in.z0[kVx] < s.standstill_speed_mps &&
+                            result_.z_pred[s.horizon][kVx] < s.drive_off_speed_mps;
+  if (result_.standstill_hold) {
+    result_.u[kAccel] = std::min(result_.u[kAccel], -s.standstill_hold_decel_mps2);
+  }
   std::copy(result_.z_pred.begin(), result_.z_pred.end(), w.plan.z.begin());
   std::copy(result_.u_pred.begin(), result_.u_pred.end(), w.plan.u.begin());
   w.plan.available = true;

@@ -129,6 +129,9 @@ void updateVehicles(const RunSpec& spec, double t, std::vector<mpc::OtherVehicle
     o.heading_rad = p.heading_rad;
     o.speed_mps = p.speed_mps;
     o.width_m = spec.vehicles[v].width_m;
+    // Its acceleration (V2V; a tracker's estimate): the script's, by a 10 ms backward difference.
+    o.accel_mps2 =
+        t > 0.0 ? (p.speed_mps - poseAt(spec.vehicles[v], t - 0.01).speed_mps) / 0.01 : 0.0;
     if (spec.vehicles_prediction_scripted) {
       for (int i = 0; i <= H; ++i) {
         const VehiclePose q = poseAt(spec.vehicles[v], t + i * dt);

@@ -75,7 +75,9 @@ TEST(MpcController, WithoutActiveConstraintsEqualsLqAndBruteForceCondensing) {
   z0[kVx] += 0.05;
   const auto& r = mpc.step(window(ref, 0, s.horizon, z0, ref.u[0]));
   ASSERT_EQ(r.status, MpcStatus::kOptimal);
-  ASSERT_EQ(r.active_constraints, 7);  // only the seven slack lower bounds eps >= 0
+  // Only the slack lower bounds eps >= 0: 6 state errors, a_y, and the safety layer's comfort
+  // deceleration, safety and one safe distance per vehicle slot.
+  ASSERT_EQ(r.active_constraints, 7 + 2 + s.max_vehicles);
 
   // Brute force: simulate the linear error model column by column.
   const int H = s.horizon, nu = 2 * H;
@@ -228,10 +230,13 @@ TEST(MpcController, NeverPredictedCloserThanSafeDistanceToSlowerVehicle) {
   EXPECT_NEAR(z[kVx], 9.0, 0.05);  // it ends up following at the lead's speed
 }
 
+// The thesis' formulation (no safety layer): a hard safe distance that cannot be met makes the
+// QP infeasible and the fallback brakes.
 TEST(MpcController, InfeasibleDistanceTriggersFallback) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel model(params);
   MpcSettings s;
+  s.emergency_braking = false;
   MpcController mpc(params, s);
   const auto ref = makeConsistentReference(model, 40, kDt, 10.0, 0.0, 0.0);
   OtherVehicle stopped;
@@ -262,46 +267,55 @@ TEST(MpcController, NanStateGivesInvalidInputAndFiniteCommand) {
 
 // From the first (cold) step on, through optimal steps with active constraints, infeasible QPs
 // (the fallback and its prediction) and invalid input: no heap allocation.
+// Both formulations: the safety layer (the default; a blocking vehicle 8 m ahead is an emergency,
+// braked for without a fallback) and the thesis' (its QP is infeasible then: the fallback path).
 TEST(MpcController, StepAllocatesNothingAfterSetup) {
   if (!kCountingAllocations) GTEST_SKIP() << "built with TRUCKMPC_COUNT_ALLOCATIONS=OFF";
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel plant(params);
-  MpcSettings s;
-  MpcController mpc(params, s);
-  const auto ref = makeConsistentReference(plant, 200, kDt, 10.0, 0.2, 0.05);
-  OtherVehicle lead;
-  lead.x_m = 30.0;
-  lead.speed_mps = 9.0;
-  OtherVehicle blocking;  // standing 8 m ahead: the QP is infeasible while it is there
-  State z = ref.z[0];
-  z[kY] += 0.5;  // start off the path: slacks and several constraints become active
-  Input u_prev = Input::Zero();
-  int fallbacks = 0, invalid = 0;
-  g_allocations = 0;
-  g_counting = true;
-  for (int k = 0; k < 150; ++k) {
-    MpcInput in = window(ref, k, s.horizon, z, u_prev);
-    std::array<OtherVehicle, 2> others{lead, blocking};
-    const bool block = k >= 60 && k < 64;
-    others[1].x_m = z[kX] + 8.0;
-    others[1].y_m = z[kY];
-    in.vehicles = std::span<const OtherVehicle>(others.data(), block ? 2 : 1);
-    State bad = z;
-    if (k == 90) {
-      bad[kVx] = std::nan("");
-      in.z0 = bad;
+  for (const bool safety_layer : {true, false}) {
+    MpcSettings s;
+    s.emergency_braking = safety_layer;
+    MpcController mpc(params, s);
+    const auto ref = makeConsistentReference(plant, 200, kDt, 10.0, 0.2, 0.05);
+    OtherVehicle lead;
+    lead.x_m = 30.0;
+    lead.speed_mps = 9.0;
+    OtherVehicle blocking;  // standing 8 m ahead for four steps
+    State z = ref.z[0];
+    z[kY] += 0.5;  // start off the path: slacks and several constraints become active
+    Input u_prev = Input::Zero();
+    int fallbacks = 0, invalid = 0, emergency = 0;
+    g_allocations = 0;
+    g_counting = true;
+    for (int k = 0; k < 150; ++k) {
+      MpcInput in = window(ref, k, s.horizon, z, u_prev);
+      std::array<OtherVehicle, 2> others{lead, blocking};
+      const bool block = k >= 60 && k < 64;
+      others[1].x_m = z[kX] + 8.0;
+      others[1].y_m = z[kY];
+      in.vehicles = std::span<const OtherVehicle>(others.data(), block ? 2 : 1);
+      State bad = z;
+      if (k == 90) {
+        bad[kVx] = std::nan("");
+        in.z0 = bad;
+      }
+      const auto& r = mpc.step(in);
+      fallbacks += r.status == MpcStatus::kFallback;
+      invalid += r.status == MpcStatus::kInvalidInput;
+      emergency += r.emergency_braking;
+      z = plant.step(z, r.u, kDt);
+      u_prev = r.u;
+      lead.x_m += kDt * lead.speed_mps;
     }
-    const auto& r = mpc.step(in);
-    fallbacks += r.status == MpcStatus::kFallback;
-    invalid += r.status == MpcStatus::kInvalidInput;
-    z = plant.step(z, r.u, kDt);
-    u_prev = r.u;
-    lead.x_m += kDt * lead.speed_mps;
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0) << safety_layer;
+    EXPECT_EQ(fallbacks, safety_layer ? 0 : 4);
+    EXPECT_EQ(invalid, 1);
+    if (safety_layer) {
+      EXPECT_GT(emergency, 0);  // the blocking vehicle was braked for
+    }
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
-  EXPECT_EQ(fallbacks, 4);
-  EXPECT_EQ(invalid, 1);
 }
 
 // Several fallback steps in a row follow the last optimal plan shifted by one step each, and
@@ -310,6 +324,7 @@ TEST(MpcFallback, ConsecutiveFallbacksFollowTheShiftedPlan) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel model(params);
   MpcSettings s;
+  s.emergency_braking = false;  // the thesis' hard safe distance: infeasible QPs below
   MpcController mpc(params, s);
   const int H = s.horizon;
   const auto ref = makeConsistentReference(model, 80, kDt, 10.0, 0.0, 0.05);
@@ -346,6 +361,7 @@ TEST(MpcFallback, DiagnosticsAreThoseOfTheFallback) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel model(params);
   MpcSettings s;
+  s.emergency_braking = false;  // the thesis' hard safe distance: an infeasible QP below
   MpcController mpc(params, s);
   const int H = s.horizon;
   const auto ref = makeConsistentReference(model, 80, kDt, 10.0, 0.0, 0.05);
@@ -377,9 +393,10 @@ TEST(MpcFallback, DiagnosticsAreThoseOfTheFallback) {
   EXPECT_EQ(r.z_pred[0], in.z0);
   EXPECT_NE(r.z_pred[H], z_opt_end);
   State zp = in.z0;
-  double a = u_opt[kAccel];
+  // Never accelerating: from min(a, 0), at most the thesis' a_min without the safety layer.
+  double a = std::min(u_opt[kAccel], 0.0);
   for (int i = 0; i < H; ++i) {
-    a = std::max(a - s.jerk_max_mps3 * kDt, -s.emergency_decel_mps2);
+    a = std::max(a - s.jerk_max_mps3 * kDt, s.accel_min_mps2);
     EXPECT_NEAR(r.u_pred[i][kAccel], a, 1e-12) << i;
     const double h = kDt / s.prediction_substeps;
     for (int n = 0; n < s.prediction_substeps; ++n) zp += h * model.derivative(zp, r.u_pred[i]);

@@ -146,9 +146,15 @@ TEST(MpcStages, CondenseCostEqualsDenseProducts) {
             1e-9 * std::max(1.0, fd.cwiseAbs().maxCoeff()));
 }
 
-// Bounds on u~ are the input limits minus the reference.
+// Bounds on u~ are the input limits minus the reference: with the safety layer the braking
+// limit is the emergency deceleration (the comfort one is a soft row), without it a_min.
 TEST(MpcStages, InputBoundsAreLimitsMinusReference) {
   Fixture f(6);
+  inputBounds(f.s, f.in, f.l, f.q);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_DOUBLE_EQ(f.q.l(2 * i) + f.ref.u[i][kAccel], -f.s.emergency_decel_mps2);
+  }
+  f.s.emergency_braking = false;
   inputBounds(f.s, f.in, f.l, f.q);
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(f.q.l(2 * i) + f.ref.u[i][kAccel], f.s.accel_min_mps2);
@@ -247,7 +253,7 @@ TEST(MpcStages, DistanceRowsAreTheLinearisedGap) {
   lead.speed_mps = 8.0;
   f.in.vehicles = std::span<const OtherVehicle>(&lead, 1);
   std::vector<std::uint8_t> written(f.l.m - f.l.row_dist, 0);
-  const double half = 0.5 * f.params.chassis.width_m;
+  const Footprint half{0.5 * f.params.chassis.width_m, 0.0, 0.0};
   EXPECT_EQ(distanceRows(f.s, f.in, f.l, f.cd, f.plan, half, written, f.q), 1);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(f.l.n);
   x.head(f.l.nu) = 0.05 * Eigen::VectorXd::LinSpaced(f.l.nu, -1.0, 1.0);
@@ -328,11 +334,13 @@ TEST(MpcStages, SolveWarmEqualsCold) {
   stateErrorRows(f.s, f.l, f.cd, f.q);
   qp::QpSolver solver(f.l.n, 0, f.l.m, f.s.qp);
   qp::WorkingSet ws(f.l.n, f.l.m);
-  const Eigen::VectorXd cold = solve(f.l, solver, f.q, false, ws).x;
+  const Eigen::VectorXd cold = solve(f.l, solver, f.q, false, false, ws).x;
   ASSERT_EQ(solver.result().status, qp::QpStatus::kSolved);
-  const auto& warm = solve(f.l, solver, f.q, true, ws);
-  ASSERT_EQ(warm.status, qp::QpStatus::kSolved);
-  EXPECT_LT((warm.x - cold).cwiseAbs().maxCoeff(), 1e-9);
+  for (const bool shift : {true, false}) {
+    const auto& warm = solve(f.l, solver, f.q, true, shift, ws);
+    ASSERT_EQ(warm.status, qp::QpStatus::kSolved);
+    EXPECT_LT((warm.x - cold).cwiseAbs().maxCoeff(), 1e-9);
+  }
 }
 
 // unpack of a planted solution: u = u~ + u_ref, z = z_ref + Gamma u~ + e, the slacks, and the

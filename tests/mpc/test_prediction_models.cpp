@@ -171,7 +171,7 @@ TEST_P(PredictionModelTest, UnconstrainedMpcEqualsLqSolution) {
   in.u_prev = u[0];
   const auto& r = mpc.step(in);
   ASSERT_EQ(r.status, MpcStatus::kOptimal);
-  ASSERT_EQ(r.active_constraints, 7);  // only the slack bounds eps >= 0
+  ASSERT_EQ(r.active_constraints, 7 + 2 + s.max_vehicles);  // only the slack bounds eps >= 0
   const int H = s.horizon, nu = 2 * H;
   std::vector<Linearisation> lin(H);
   std::vector<State> c(H);

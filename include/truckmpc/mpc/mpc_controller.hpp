@@ -85,8 +85,33 @@ struct MpcSettings {
   /// Terminal condition on each constrained vehicle: gap_H - T (v_H - v_P) >= d_min + margin, so
   /// that the plan stays feasible one step later for closing speeds up to a_max T [s].
   double terminal_closing_time_s = 2.0;
-  int max_vehicles = 2;               ///< surrounding vehicles handled per step [-]
-  double emergency_decel_mps2 = 1.0;  ///< fallback deceleration when the QP has no solution [m/s^2]
+  int max_vehicles = 2;  ///< surrounding vehicles handled per step [-]
+
+  /// The safety layer (docs/controller.md, "Safety in traffic"). true: the safe distance (the rows
+  /// above) and the comfort deceleration accel_min_mps2 are soft, with exact penalties
+  /// (safe_distance_weight > comfort_decel_weight > the tracking cost); beneath them, with the
+  /// larger safety_weight, a collision gap against a preceding vehicle that brakes as hard as
+  /// lead_brake_decel_mps2 from now, a braking-distance terminal set and v_x >= 0 over the
+  /// horizon; the QP may brake down to -emergency_decel_mps2. The QP is then feasible whatever the
+  /// traffic does. false: the thesis' hard safe distance and a_min (eq. 3.16, 3.28-3.33).
+  bool emergency_braking = true;
+  /// The hardest braking the controller may command, in an emergency only (GCDC table 5.3; the
+  /// vehicle's brakes and the road's friction must allow it); also the fallback's limit [m/s^2].
+  double emergency_decel_mps2 = 4.0;
+  /// The deceleration a preceding vehicle is assumed able to brake with at any moment, for the
+  /// collision rows and the terminal set (GCDC table 5.3: 4 m/s^2 for every participant) [m/s^2].
+  double lead_brake_decel_mps2 = 4.0;
+  double collision_gap_m = 1.0;  ///< the smallest gap the safety layer allows [m]
+  /// Exact-penalty weights of the safety layer's slacks, per unit of slack.
+  double safety_weight = 1e8;         ///< collision gap, terminal set, v_x >= 0 [per m, m/s]
+  double safe_distance_weight = 1e7;  ///< safe distance d_safe [per m]
+  double comfort_decel_weight = 1e4;  ///< braking harder than accel_min_mps2 [per m/s^2]
+  /// Standstill: below this speed, a plan that does not move off (its speed at the end of the
+  /// horizon stays below drive_off_speed_mps) is replaced by holding the brake at
+  /// standstill_hold_decel_mps2: no creep at rest. Safety layer only.
+  double standstill_speed_mps = 0.1;        ///< [m/s]
+  double drive_off_speed_mps = 0.3;         ///< [m/s]
+  double standstill_hold_decel_mps2 = 1.0;  ///< [m/s^2]
 
   bool affine_residual = true;  ///< include c_i (false: as the thesis)
   /// Forward-Euler sub-steps per T_s of the prediction (a power of two; 1 = thesis eq. 5.2).
@@ -98,6 +123,11 @@ struct MpcSettings {
   vehicle::BicycleOptions model;  ///< prediction model options (heading mode, integrator)
   qp::QpSettings qp;              ///< solver settings
   bool warm_start = true;         ///< carry the QP working set from step to step
+  /// Warm start from the previous working set shifted by one step (what was active at step i+1
+  /// becomes active at step i) instead of as it is. Off by default: in steady following the
+  /// active pattern stays where it is in the horizon, and the shifted set cost 30-48 working-set
+  /// changes per step where the unshifted one needs 0 (docs/controller.md, "Warm start").
+  bool warm_start_shift = false;
 
   /// Throws std::invalid_argument naming the field (after field_prefix, e.g. "controller.")
   /// and its value when a value is not allowed. The one definition of the allowed ranges.
@@ -114,8 +144,23 @@ struct OtherVehicle {
   /// Body length, bumper to bumper; (x_m, y_m) is the centre of its footprint. 0 = a point (the
   /// thesis' position-to-position distance) [m].
   double length_m = 0.0;
-  /// Optional predicted positions at t_0 + i T_s, i = 0..H (size H+1); empty: constant velocity.
+  /// Acceleration along its heading (V2V, or a tracker's estimate) [m/s^2]. The controller
+  /// predicts min(accel_mps2, 0) until standstill: a braking vehicle is predicted to go on
+  /// braking, an accelerating one at constant speed.
+  double accel_mps2 = 0.0;
+  /// Optional predicted positions at t_0 + i T_s, i = 0..H (size H+1); empty: the prediction above
+  /// along its heading.
   std::span<const Eigen::Vector2d> predicted_xy;
+  /// Optional coordinates along and across our reference path, for roads that curve (a
+  /// map-matched object): path_s_m is the arc length of its centre ahead of z_ref[0] along the
+  /// path, path_d_m its offset from the path (left positive). With them the controller predicts
+  /// it along the path (the same motion as above, or predicted_path_s when given, size H+1) and
+  /// tests lane overlap across the path; without them it works in the straight frame of the
+  /// reference heading at each step (exact on a straight road; the thesis).
+  bool has_path_coordinates = false;
+  double path_s_m = 0.0;
+  double path_d_m = 0.0;
+  std::span<const double> predicted_path_s;
 };
 
 /// The data of one control step.
@@ -164,6 +209,12 @@ struct MpcResult {
   bool distance_constraint_active = false;   ///< some preceding vehicle's gap rows were imposed
   bool distance_constraint_binding = false;  ///< and at least one of them binds at the solution
   int constrained_vehicles = 0;
+  /// The command brakes harder than accel_min_mps2 (the safety layer's emergency braking).
+  bool emergency_braking = false;
+  bool standstill_hold = false;  ///< the brake is held at standstill (the plan did not move off)
+  /// Safety-layer slacks of the solution (0 = met; NaN on a fallback or without the layer).
+  double safety_slack = std::numeric_limits<double>::quiet_NaN();         ///< [m or m/s]
+  double safe_distance_slack = std::numeric_limits<double>::quiet_NaN();  ///< largest [m]
   bool fallback = false;                                        ///< the fallback input was applied
   double objective = std::numeric_limits<double>::quiet_NaN();  ///< QP objective (no constants)
   MpcTiming timing;
@@ -177,6 +228,10 @@ bool qpResultUsable(const qp::QpResult& r, const qp::QpSettings& settings) noexc
 
 /// The controller: sized once; step() allocates nothing and never throws. One step runs the
 /// stages linearise -> condense -> constraints -> solve -> unpack (src/mpc/detail/mpc_stages.hpp).
+namespace detail {
+struct Footprint;
+}
+
 class MpcController {
  public:
   /// With the dynamic bicycle model as the prediction (BicyclePrediction with settings.model and
@@ -212,10 +267,13 @@ class MpcController {
   struct Workspace;
   std::shared_ptr<const PredictionModel> model_;
   double own_half_width_m_ = 0.0;
+  double own_front_m_ = 0.0;  ///< front bumper ahead of the CoG (0: no length in the vehicle file)
+  double own_rear_m_ = 0.0;   ///< rear bumper behind the CoG
   MpcSettings settings_;
   std::unique_ptr<Workspace> ws_;
   MpcResult result_;
   bool inputIsValid(const MpcInput& in) const noexcept;
+  detail::Footprint footprint() const noexcept;
   const MpcResult& finishWithFallback(MpcStatus status, const MpcInput& in,
                                       std::chrono::steady_clock::time_point t0) noexcept;
 };

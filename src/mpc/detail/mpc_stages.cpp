@@ -19,11 +19,12 @@ QpLayout QpLayout::make(int horizon, int max_vehicles) noexcept {
   l.H = horizon;
   l.max_vehicles = max_vehicles;
   l.nu = kNumInputs * horizon;
-  l.n = l.nu + kNumSlacks;
+  l.n = l.nu + kNumSlacks + 2 + max_vehicles;
   l.row_rate = 0;
   l.row_state = 2 * horizon;
   l.row_ay = l.row_state + 2 * kNumStates * horizon;
-  l.row_dist = l.row_ay + 2 * horizon;
+  l.row_long = l.row_ay + 2 * horizon;
+  l.row_dist = l.row_long + 2 * horizon;
   l.m = l.row_dist + l.distanceRowsPerVehicle() * max_vehicles;
   return l;
 }
@@ -128,7 +129,8 @@ void inputBounds(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
                  qp::QpProblem& q) noexcept {
   for (int i = 0; i < l.H; ++i) {
     const Input& ur = in.u_ref[i];
-    q.l(kNumInputs * i + kAccel) = s.accel_min_mps2 - ur[kAccel];
+    const double a_min = s.emergency_braking ? -s.emergency_decel_mps2 : s.accel_min_mps2;
+    q.l(kNumInputs * i + kAccel) = a_min - ur[kAccel];
     q.u(kNumInputs * i + kAccel) = s.accel_max_mps2 - ur[kAccel];
     q.l(kNumInputs * i + kSteer) = -s.steer_max_rad - ur[kSteer];
     q.u(kNumInputs * i + kSteer) = s.steer_max_rad - ur[kSteer];
@@ -229,6 +231,39 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
   }
 }
 
+// Comfort deceleration (coefficients constant: C(r, a_i) = 1, C(r, eps_dec) = 1) and v_x >= 0.
+// The v_x rows are imposed only where the horizon can reach standstill: from v_0, braking at the
+// emergency deceleration plus 0.5 m/s^2 for the resistances and the linearisation.
+void longitudinalRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
+                      const Condensed& cd, qp::QpProblem& q) noexcept {
+  if (!s.emergency_braking) return;
+  const double v0 = in.z0[kVx];
+  for (int i = 0; i < l.H; ++i) {
+    const int r_dec = l.row_long + 2 * i, r_v = r_dec + 1;
+    q.l_c(r_dec) = s.accel_min_mps2 - in.u_ref[i][kAccel];
+    const int k = i + 1;  // v_x,k
+    const int gr = kNumStates * (k - 1) + kVx;
+    auto row = q.C.row(r_v);
+    if (v0 - (s.emergency_decel_mps2 + 0.5) * k * s.dt_s < 0.5) {
+      row.head(kNumInputs * k) = cd.Gamma.row(gr).head(kNumInputs * k);
+      row(l.slackSafety()) = 1.0;
+      q.l_c(r_v) = -in.z_ref[k][kVx] - cd.e(gr);
+    } else if (std::isfinite(q.l_c(r_v))) {
+      row.setZero();
+      q.l_c(r_v) = -kInf;
+    }
+  }
+}
+
+double brakingDistance(double v, double decel, double t) noexcept {
+  if (decel <= 0.0) return v * t;
+  const double t_stop = v / decel;
+  return t < t_stop ? v * t - 0.5 * decel * t * t : 0.5 * v * t_stop;
+}
+double brakingSpeed(double v, double decel, double t) noexcept {
+  return std::max(v - std::max(decel, 0.0) * t, 0.0);
+}
+
 int nearestVehicles(const MpcInput& in, int max_vehicles, std::span<int> order) noexcept {
   std::array<double, 16> dist{};
   int nveh = 0;
@@ -253,8 +288,115 @@ namespace {
 void freeRow(const QpLayout& l, int r, std::span<std::uint8_t> written, qp::QpProblem& q) noexcept {
   q.l_c(r) = -kInf;
   std::uint8_t& w = written[r - l.row_dist];
-  if (w != 0) q.C.row(r).head(l.nu).setZero();
+  if (w != 0) q.C.row(r).setZero();
   w = 0;
+}
+
+// Writes row r = coefficients `row` on the inputs (the first 2k) plus `slack_coef` on column
+// `slack`, with lower bound lo.
+template <typename Row>
+void setRow(const QpLayout& l, int r, const Row& row, int slack, double slack_coef, double lo,
+            std::span<std::uint8_t> written, qp::QpProblem& q) noexcept {
+  auto c = q.C.row(r);
+  c.head(row.size()) = row;
+  c(slack) = slack_coef;
+  q.l_c(r) = lo;
+  written[r - l.row_dist] = 1;
+}
+
+// Another vehicle over the horizon, seen from the reference point k: its along-track position
+// ahead of z_ref,k (nominal: its braking continued, accelerations not; worst case: braking at
+// lead_brake_decel_mps2 from now), across-track offset from a pose, and speed along the track.
+// Straight frame of the reference heading at k, or our path's coordinates when it has them.
+class Track {
+ public:
+  Track(const MpcSettings& s, const MpcInput& in, const OtherVehicle& o) noexcept
+      : o_(o),
+        z_ref_(in.z_ref),
+        dt_(s.dt_s),
+        decel_nom_(std::max(-o.accel_mps2, 0.0)),
+        decel_worst_(s.emergency_braking ? s.lead_brake_decel_mps2 : decel_nom_),
+        dir_(std::cos(o.heading_rad), std::sin(o.heading_rad)) {}
+  /// Advances the path's arc length to reference point k (call for k = 1, 2, .. in order).
+  void advance(int k) noexcept {
+    const State& a = z_ref_[k - 1];
+    const State& b = z_ref_[k];
+    path_s_ += std::hypot(b[kX] - a[kX], b[kY] - a[kY]);
+  }
+  double along(int k, bool worst) const noexcept {
+    const double t = k * dt_;
+    if (o_.has_path_coordinates) {
+      const double s = !o_.predicted_path_s.empty()
+                           ? o_.predicted_path_s[k]
+                           : o_.path_s_m + brakingDistance(o_.speed_mps, decel(worst), t);
+      return s - path_s_;
+    }
+    const Eigen::Vector2d p = position(k, worst);
+    const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
+    return c * (p.x() - z_ref_[k][kX]) + sn * (p.y() - z_ref_[k][kY]);
+  }
+  double across(int k, const State& pose) const noexcept {
+    const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
+    if (o_.has_path_coordinates) {
+      return o_.path_d_m - (-sn * (pose[kX] - z_ref_[k][kX]) + c * (pose[kY] - z_ref_[k][kY]));
+    }
+    const Eigen::Vector2d p = position(k, false);
+    return -sn * (p.x() - pose[kX]) + c * (p.y() - pose[kY]);
+  }
+  double speed(int k, bool worst) const noexcept {
+    if (o_.has_path_coordinates && !o_.predicted_path_s.empty()) {
+      return std::max(o_.predicted_path_s[k] - o_.predicted_path_s[k - 1], 0.0) / dt_;
+    }
+    if (!o_.has_path_coordinates && !o_.predicted_xy.empty()) {
+      const Eigen::Vector2d d = Eigen::Vector2d(o_.predicted_xy[k]) - o_.predicted_xy[k - 1];
+      const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
+      return std::max(c * d.x() + sn * d.y(), 0.0) / dt_;
+    }
+    const double v = brakingSpeed(o_.speed_mps, decel(worst), k * dt_);
+    return o_.has_path_coordinates ? v : v * std::cos(o_.heading_rad - z_ref_[k][kPsi]);
+  }
+
+ private:
+  double decel(bool worst) const noexcept { return worst ? decel_worst_ : decel_nom_; }
+  Eigen::Vector2d position(int k, bool worst) const noexcept {
+    if (!o_.predicted_xy.empty()) return o_.predicted_xy[k];
+    return Eigen::Vector2d(o_.x_m, o_.y_m) +
+           brakingDistance(o_.speed_mps, decel(worst), k * dt_) * dir_;
+  }
+  const OtherVehicle& o_;
+  std::span<const State> z_ref_;
+  double dt_, decel_nom_, decel_worst_;
+  Eigen::Vector2d dir_;
+  double path_s_ = 0.0;
+};
+
+// Its along-track position ahead of us now (the test for "preceding").
+double aheadNow(const MpcInput& in, const OtherVehicle& o) noexcept {
+  if (o.has_path_coordinates) {
+    const State& r = in.z_ref[0];
+    return o.path_s_m -
+           (std::cos(r[kPsi]) * (in.z0[kX] - r[kX]) + std::sin(r[kPsi]) * (in.z0[kY] - r[kY]));
+  }
+  return std::cos(in.z0[kPsi]) * (o.x_m - in.z0[kX]) + std::sin(in.z0[kPsi]) * (o.y_m - in.z0[kY]);
+}
+
+double halfLength(const MpcSettings& s, const OtherVehicle& o) noexcept {
+  return s.gap_between_bumpers ? 0.5 * o.length_m : 0.0;
+}
+
+// The terminal braking set (safety layer): our stopping distance from v_H, v tau + v^2 / (2 a_b)
+// with the jerk-limited ramp tau = (a_max + a_b) / (2 J), is bounded above on the speeds the
+// horizon can reach, [v_lo, v_ub], by its chord: v^2 <= (v_lo + v_ub) v - v_lo v_ub. So
+// stopping distance <= beta v_H - gamma, linear in the QP's variables.
+struct BrakingChord {
+  double beta = 0.0, gamma = 0.0;
+};
+BrakingChord brakingChord(const MpcSettings& s, double v0) noexcept {
+  const double th = s.horizon * s.dt_s, ab = s.emergency_decel_mps2;
+  const double v_ub = std::max(v0, 0.0) + s.accel_max_mps2 * th + 0.5;
+  const double v_lo = std::max(0.0, v0 - (ab + 0.5) * th);
+  const double tau = (s.accel_max_mps2 + ab) / (2.0 * s.jerk_max_mps3);
+  return {(v_lo + v_ub) / (2.0 * ab) + tau, v_lo * v_ub / (2.0 * ab)};
 }
 }  // namespace
 
@@ -263,82 +405,86 @@ void freeRow(const QpLayout& l, int r, std::span<std::uint8_t> written, qp::QpPr
 // direction), not by our own predicted heading: a heading that moves with the plan would couple
 // steering into the gap and let the QP "gain distance" by yawing.
 int distanceRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l, const Condensed& cd,
-                 const Plan& prev, double own_half_width_m, std::span<std::uint8_t> written,
+                 const Plan& prev, const Footprint& own, std::span<std::uint8_t> written,
                  qp::QpProblem& q) noexcept {
   const int H = l.H;
-  const double dt = s.dt_s;
+  const bool safety = s.emergency_braking;
   std::array<int, 16> order{};
   const int nveh = nearestVehicles(in, s.max_vehicles, order);
-  const double c0 = std::cos(in.z0[kPsi]), s0 = std::sin(in.z0[kPsi]);
+  const BrakingChord chord = brakingChord(s, in.z0[kVx]);
   int constrained_vehicles = 0;
   for (int v = 0; v < s.max_vehicles; ++v) {
-    bool constrained = false;
+    bool constrained = false, terminal = false;
     const OtherVehicle* o = v < nveh ? &in.vehicles[order[v]] : nullptr;
-    // Preceding: ahead of us now, in our present frame (eq. 3.30).
-    const bool ahead = o != nullptr && c0 * (o->x_m - in.z0[kX]) + s0 * (o->y_m - in.z0[kY]) > 0.0;
-    bool terminal = false;
-    for (int k = 1; k <= H; ++k) {
-      const int r1 = l.distanceRow(v, k), r2 = r1 + 1, r3 = l.terminalRow(v);
-      bool imposed = false;
-      if (ahead) {
-        const Eigen::Vector2d p =
-            !o->predicted_xy.empty()
-                ? Eigen::Vector2d(o->predicted_xy[k])
-                : Eigen::Vector2d(
-                      Eigen::Vector2d(o->x_m, o->y_m) +
-                      (k * dt * o->speed_mps) *
-                          Eigen::Vector2d(std::cos(o->heading_rad), std::sin(o->heading_rad)));
+    const double half_len = o != nullptr ? halfLength(s, *o) : 0.0;
+    // Preceding: its front ahead of our rear now (its centre ahead of ours without bumpers).
+    const bool ahead = o != nullptr && aheadNow(in, *o) + half_len + own.rear > 0.0;
+    const int sd = l.slackDistance(v), ss = l.slackSafety();
+    const double soft = safety ? 1.0 : 0.0;
+    if (ahead) {
+      Track track(s, in, *o);
+      for (int k = 1; k <= H; ++k) {
+        track.advance(k);
+        const int r1 = l.distanceRow(v, k);
         const State& pose = prev.fresh() ? prev.z[std::min(k + 1, H)] : in.z_ref[k];
-        const double cpsi = std::cos(in.z_ref[k][kPsi]), spsi = std::sin(in.z_ref[k][kPsi]);
-        const double dx = p.x() - pose[kX], dy = p.y() - pose[kY];
-        const double y_rel = -spsi * dx + cpsi * dy;
-        const bool overlaps =
-            std::abs(y_rel) < 0.5 * o->width_m + own_half_width_m + s.lateral_clearance_m;
-        if (overlaps) {
-          constrained = true;
-          // The first predicted gap is fixed by the present state (the inputs move it by
-          // O(T_s^2) mm at most): constraining it could only make the QP infeasible, never safer.
-          // The margin applies from the second step on, so the step that becomes the first one
-          // next time has it.
-          imposed = k >= 2;
-          terminal = k == H;
-          // gap_k = [c s] (P - Xref_k - z~_k,XY); rows: gap_k >= d_min, gap_k - h v_k >= r_safe.
-          const State& zr = in.z_ref[k];
-          const int gr = kNumStates * (k - 1);
-          const double gap_ref = cpsi * (p.x() - zr[kX]) + spsi * (p.y() - zr[kY]);
-          const double gap_free = gap_ref - (cpsi * cd.e(gr + kX) + spsi * cd.e(gr + kY));
-          const double margin = s.distance_margin_m;
-          auto row1 = q.C.row(r1).head(kNumInputs * k);
-          row1.noalias() = -cpsi * cd.Gamma.row(gr + kX).head(kNumInputs * k) -
-                           spsi * cd.Gamma.row(gr + kY).head(kNumInputs * k);
-          written[r1 - l.row_dist] = 1;
-          if (imposed) {
-            auto row2 = q.C.row(r2).head(kNumInputs * k);
-            row2.noalias() = row1 - s.headway_s * cd.Gamma.row(gr + kVx).head(kNumInputs * k);
-            written[r2 - l.row_dist] = 1;
-            q.l_c(r1) = s.min_distance_m + margin - gap_free;
-            q.l_c(r2) = s.standstill_distance_m + margin +
-                        s.headway_s * (zr[kVx] + cd.e(gr + kVx)) - gap_free;
-          }
-          if (terminal) {
-            // Recursive feasibility: whatever closing speed is left at the end of the horizon
-            // must be removable in the remaining gap, gap_H - T_term (v_H - v_P) >= d_min + m.
-            const double vp = o->speed_mps * std::cos(o->heading_rad - in.z_ref[k][kPsi]);
-            auto row3 = q.C.row(r3).head(kNumInputs * k);
-            row3.noalias() =
-                row1 - s.terminal_closing_time_s * cd.Gamma.row(gr + kVx).head(kNumInputs * k);
-            written[r3 - l.row_dist] = 1;
-            q.l_c(r3) = s.min_distance_m + margin - gap_free +
-                        s.terminal_closing_time_s * (zr[kVx] + cd.e(gr + kVx) - vp);
-          }
+        const bool overlaps = std::abs(track.across(k, pose)) <
+                              0.5 * o->width_m + own.half_width + s.lateral_clearance_m;
+        // The first predicted gap is fixed by the present state (the inputs move it by O(T_s^2)
+        // mm at most): constraining it could only make the QP infeasible, never safer. The
+        // margin applies from the second step on, so the step that becomes the first one next
+        // time has it.
+        if (!overlaps || k < 2) {
+          for (int j = 0; j < 3; ++j) freeRow(l, r1 + j, written, q);
+          continue;
+        }
+        constrained = true;
+        terminal = k == H;
+        // gap_k = along_k - (our front + its rear) - [c s] z~_k,XY; rows: gap_k >= d_min,
+        // gap_k - h v_k >= r_safe (soft with the safety layer), worst-case gap_k >= collision.
+        const State& zr = in.z_ref[k];
+        const double cpsi = std::cos(zr[kPsi]), spsi = std::sin(zr[kPsi]);
+        const int gr = kNumStates * (k - 1), nk = kNumInputs * k;
+        const double shift = cpsi * cd.e(gr + kX) + spsi * cd.e(gr + kY) + own.front + half_len;
+        const double free_nom = track.along(k, false) - shift;
+        const double free_worst = track.along(k, true) - shift;
+        const double v_free = zr[kVx] + cd.e(gr + kVx);
+        const auto gx = cd.Gamma.row(gr + kX).head(nk), gy = cd.Gamma.row(gr + kY).head(nk);
+        const auto gv = cd.Gamma.row(gr + kVx).head(nk);
+        const double margin = s.distance_margin_m;
+        setRow(l, r1, -cpsi * gx - spsi * gy, sd, soft, s.min_distance_m + margin - free_nom,
+               written, q);
+        setRow(l, r1 + 1, -cpsi * gx - spsi * gy - s.headway_s * gv, sd, soft,
+               s.standstill_distance_m + margin + s.headway_s * v_free - free_nom, written, q);
+        if (safety) {
+          setRow(l, r1 + 2, -cpsi * gx - spsi * gy, ss, 1.0, s.collision_gap_m - free_worst,
+                 written, q);
+        } else {
+          freeRow(l, r1 + 2, written, q);
+        }
+        if (!terminal) continue;
+        // Recursive feasibility of the safe distance: whatever closing speed is left at the end
+        // of the horizon must be removable in the remaining gap, gap_H - T_term (v_H - v_P) >=
+        // d_min + m.
+        const double T = s.terminal_closing_time_s;
+        setRow(l, l.terminalRow(v), -cpsi * gx - spsi * gy - T * gv, sd, soft,
+               s.min_distance_m + margin - free_nom + T * (v_free - track.speed(k, false)), written,
+               q);
+        // The braking set: from step H we can stop behind it even if it brakes at a_P (worst
+        // case): gap_H - (beta v_H - gamma) >= collision_gap - v_P,H^2 / (2 a_P).
+        if (safety) {
+          const double vw = track.speed(k, true);
+          setRow(l, l.brakingRow(v), -cpsi * gx - spsi * gy - chord.beta * gv, ss, 1.0,
+                 s.collision_gap_m - vw * vw / (2.0 * s.lead_brake_decel_mps2) - chord.gamma -
+                     free_worst + chord.beta * v_free,
+                 written, q);
         }
       }
-      if (!imposed) {
-        freeRow(l, r1, written, q);
-        freeRow(l, r2, written, q);
-      }
+    } else {
+      for (int k = 1; k <= H; ++k)
+        for (int j = 0; j < 3; ++j) freeRow(l, l.distanceRow(v, k) + j, written, q);
     }
     if (!terminal) freeRow(l, l.terminalRow(v), written, q);
+    if (!terminal || !safety) freeRow(l, l.brakingRow(v), written, q);
     if (constrained) ++constrained_vehicles;
   }
   return constrained_vehicles;
@@ -361,17 +507,23 @@ void shiftWorkingSet(const QpLayout& l, const qp::WorkingSet& prev, qp::WorkingS
   shiftBlock(prev.rows, out.rows, l.row_rate, kNumInputs);
   shiftBlock(prev.rows, out.rows, l.row_state, 2 * kNumStates);
   shiftBlock(prev.rows, out.rows, l.row_ay, 2);
+  shiftBlock(prev.rows, out.rows, l.row_long, 2);
   for (int v = 0; v < l.max_vehicles; ++v) {
     const int begin = l.distanceRow(v, 1);
-    shiftBlock(prev.rows, out.rows, begin, 2);
+    shiftBlock(prev.rows, out.rows, begin, 3);
     out.rows[l.terminalRow(v)] = prev.rows[l.terminalRow(v)];
+    out.rows[l.brakingRow(v)] = prev.rows[l.brakingRow(v)];
   }
 }
 
 const qp::QpResult& solve(const QpLayout& l, qp::QpSolver& solver, const qp::QpProblem& q,
-                          bool warm, qp::WorkingSet& warm_set) noexcept {
+                          bool warm, bool shift, qp::WorkingSet& warm_set) noexcept {
   if (!warm) return solver.solve(q);
-  shiftWorkingSet(l, solver.result().working_set, warm_set);
+  if (shift) {
+    shiftWorkingSet(l, solver.result().working_set, warm_set);
+  } else {
+    warm_set = solver.result().working_set;  // same sizes: copies without allocating
+  }
   return solver.solve(q, warm_set);
 }
 
@@ -392,6 +544,10 @@ void unpack(const QpLayout& l, const MpcInput& in, const Condensed& cd, const qp
   }
   out.state_slack = r.x.segment<kNumStates>(nu);
   out.lateral_accel_slack = r.x(nu + kNumStates);
+  out.safety_slack = r.x(l.slackSafety());
+  out.safe_distance_slack = 0.0;
+  for (int v = 0; v < l.max_vehicles; ++v)
+    out.safe_distance_slack = std::max(out.safe_distance_slack, r.x(l.slackDistance(v)));
   int active = 0;
   out.distance_constraint_binding = false;
   for (int i = 0; i < r.y_c.size(); ++i) {
@@ -402,25 +558,58 @@ void unpack(const QpLayout& l, const MpcInput& in, const Condensed& cd, const qp
   out.active_constraints = active;
 }
 
-// Braking towards the emergency deceleration at the jerk limit; the steering of the plan shifted
-// by age + 1 steps (rate-limited), and once the plan has run out (or without one) the steering
-// held. The QP's diagnostics do not exist: NaN objective and slacks, nothing active.
-void fallback(const PredictionModel& model, const MpcSettings& s, const State& z0,
-              const Input& last_u, const Plan& plan, bool predict, MpcResult& out) noexcept {
+double requiredDecel(const MpcSettings& s, const MpcInput& in, const Footprint& own) noexcept {
+  const double v = std::max(in.z0[kVx], 0.0);
+  const double cp = std::cos(in.z0[kPsi]), sp = std::sin(in.z0[kPsi]);
+  double need = 0.0;
+  for (const auto& o : in.vehicles) {
+    const double half_len = halfLength(s, o);
+    const double ahead = aheadNow(in, o);
+    const double across =
+        o.has_path_coordinates ? o.path_d_m : -sp * (o.x_m - in.z0[kX]) + cp * (o.y_m - in.z0[kY]);
+    if (ahead + half_len + own.rear <= 0.0 ||
+        std::abs(across) >= 0.5 * o.width_m + own.half_width + s.lateral_clearance_m)
+      continue;
+    const double vp = std::max(o.speed_mps, 0.0);
+    const double room = ahead - half_len - own.front - s.collision_gap_m +
+                        vp * vp / (2.0 * s.lead_brake_decel_mps2);
+    need = std::max(need, room > 1e-3 ? v * v / (2.0 * room) : kInf);
+  }
+  return need;
+}
+
+// Never accelerating: from min(last a, 0) towards the deceleration the traffic requires (at least
+// the comfort one, at most the emergency one) at the jerk limit, and no braking once the predicted
+// speed is zero. The steering follows the plan shifted by age + 1 steps (rate-limited), and once
+// the plan has run out (or without one) is held. The QP's diagnostics do not exist: NaN
+// objective and slacks, nothing active.
+void fallback(const PredictionModel& model, const MpcSettings& s, const MpcInput& in,
+              const Footprint& own, const Input& last_u, const Plan& plan, bool predict,
+              MpcResult& out) noexcept {
   const int H = static_cast<int>(out.u_pred.size());
   const double da = s.jerk_max_mps3 * s.dt_s, dd = s.steer_rate_max_rad_s * s.dt_s;
-  double a = std::isfinite(last_u[kAccel]) ? last_u[kAccel] : 0.0;
+  const double emergency = s.emergency_braking
+                               ? s.emergency_decel_mps2
+                               : std::min(s.emergency_decel_mps2, -s.accel_min_mps2);
+  const double need = predict ? requiredDecel(s, in, own) : emergency;
+  const double decel = std::clamp(need, std::min(-s.accel_min_mps2, emergency), emergency);
+  double a = std::isfinite(last_u[kAccel]) ? std::min(last_u[kAccel], 0.0) : 0.0;
   double steer = std::isfinite(last_u[kSteer]) ? last_u[kSteer] : 0.0;
+  double v = predict ? std::max(in.z0[kVx], 0.0) : kInf;
   for (int i = 0; i < H; ++i) {
     const int j = plan.age + 1 + i;  // the plan's index for this step
     const double target = plan.available && j < H ? plan.u[j][kSteer] : steer;
     steer =
         std::clamp(std::clamp(target, steer - dd, steer + dd), -s.steer_max_rad, s.steer_max_rad);
-    a = std::max(a - da, -s.emergency_decel_mps2);
-    out.u_pred[i] = Input(a, steer);
+    a = std::max(a - da, -decel);
+    // At standstill the brake holds (a plant cannot brake itself backwards); do not plan a
+    // negative speed.
+    const double a_step = std::max(a, -v / s.dt_s);
+    v = std::max(v + a_step * s.dt_s, 0.0);
+    out.u_pred[i] = Input(a_step, steer);
   }
   out.u = out.u_pred[0];
-  out.z_pred[0] = predict ? z0 : State::Constant(kNaN);
+  out.z_pred[0] = predict ? in.z0 : State::Constant(kNaN);
   for (int k = 1; k <= H; ++k) {
     out.z_pred[k] =
         predict ? model.step(out.z_pred[k - 1], out.u_pred[k - 1], s.dt_s) : State::Constant(kNaN);
@@ -430,8 +619,12 @@ void fallback(const PredictionModel& model, const MpcSettings& s, const State& z
   out.objective = kNaN;
   out.state_slack.setConstant(kNaN);
   out.lateral_accel_slack = kNaN;
+  out.safety_slack = kNaN;
+  out.safe_distance_slack = kNaN;
   out.active_constraints = 0;
   out.distance_constraint_binding = false;
+  out.emergency_braking = out.u[kAccel] < s.accel_min_mps2 - 1e-9;
+  out.standstill_hold = false;
 }
 
 }  // namespace truckmpc::mpc::detail

@@ -21,19 +21,33 @@ namespace truckmpc::mpc::detail {
 inline constexpr int kNumSlacks = kNumStates + 1;  // one per state component, one for a_y
 
 /// Variables and rows of the condensed QP. Variables: u~_0..u~_{H-1} (nu = 2H), then the slacks
-/// eps_s (6) and eps_ay. Rows: input rates (2H), state errors (2 per component and step, upper
-/// then lower), a_y (upper, lower per step), and per vehicle 2 rows per step (d_min, headway)
-/// plus one terminal row.
+/// eps_s (6), eps_ay, and the safety layer's eps_dec (comfort deceleration), eps_safety
+/// (collision gap, terminal set, v_x >= 0) and one eps_d per vehicle (safe distance). Rows: input
+/// rates (2H), state errors (2 per component and step, upper then lower), a_y (upper, lower per
+/// step), longitudinal (comfort deceleration, v_x >= 0, per step), and per vehicle 3 rows per step
+/// (d_min, headway, collision) plus the terminal closing-speed and braking rows.
 struct QpLayout {
   int H = 0, nu = 0, n = 0, m = 0, max_vehicles = 0;
-  int row_rate = 0, row_state = 0, row_ay = 0, row_dist = 0;
+  int row_rate = 0, row_state = 0, row_ay = 0, row_long = 0, row_dist = 0;
   static QpLayout make(int horizon, int max_vehicles) noexcept;
-  int distanceRowsPerVehicle() const noexcept { return 2 * H + 1; }
-  /// First (d_min) row of vehicle v at predicted step k = 1..H; the headway row follows it.
+  int slackDecel() const noexcept { return nu + kNumSlacks; }
+  int slackSafety() const noexcept { return nu + kNumSlacks + 1; }
+  int slackDistance(int v) const noexcept { return nu + kNumSlacks + 2 + v; }
+  int distanceRowsPerVehicle() const noexcept { return 3 * H + 2; }
+  /// First (d_min) row of vehicle v at predicted step k = 1..H; the headway and the collision
+  /// rows follow it.
   int distanceRow(int v, int k) const noexcept {
-    return row_dist + distanceRowsPerVehicle() * v + 2 * (k - 1);
+    return row_dist + distanceRowsPerVehicle() * v + 3 * (k - 1);
   }
-  int terminalRow(int v) const noexcept { return row_dist + distanceRowsPerVehicle() * v + 2 * H; }
+  int terminalRow(int v) const noexcept { return row_dist + distanceRowsPerVehicle() * v + 3 * H; }
+  int brakingRow(int v) const noexcept { return terminalRow(v) + 1; }
+};
+
+/// Our footprint around the CoG, for the distance rows [m].
+struct Footprint {
+  double half_width = 0.0;
+  double front = 0.0;  ///< front bumper ahead of the CoG (0 with centre-to-centre gaps)
+  double rear = 0.0;   ///< rear bumper behind the CoG
 };
 
 /// The condensed prediction z~ = Gamma u~ + e (stacked z~_1..z~_H) and the error weights.
@@ -82,25 +96,43 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
 /// The nearest max_vehicles vehicles by distance to z_0, nearest first, into order; returns how
 /// many.
 int nearestVehicles(const MpcInput& in, int max_vehicles, std::span<int> order) noexcept;
-/// Safe distance (eq. 3.28-3.33). Rows not imposed at this step are free and zero (written[r]
-/// tracks the rows holding coefficients, relative to row_dist). Returns the number of vehicles
-/// constrained.
+/// Safe distance (eq. 3.28-3.33) and, with the safety layer, the collision rows and the braking
+/// terminal set. Rows not imposed at this step are free and zero (written[r] tracks the rows
+/// holding coefficients, relative to row_dist). Returns the number of vehicles constrained.
 int distanceRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l, const Condensed& cd,
-                 const Plan& prev, double own_half_width_m, std::span<std::uint8_t> written,
+                 const Plan& prev, const Footprint& own, std::span<std::uint8_t> written,
                  qp::QpProblem& q) noexcept;
+/// Safety layer: the soft comfort deceleration a_i >= accel_min - eps_dec (its coefficients are
+/// constant, set at construction) and v_x,k >= -eps_safety wherever the horizon can reach
+/// standstill. Without the layer the rows stay free.
+void longitudinalRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
+                      const Condensed& cd, qp::QpProblem& q) noexcept;
+/// The along-path motion of another vehicle braking at decel >= 0 from speed v until it stops:
+/// distance covered after t, and its speed then.
+double brakingDistance(double v, double decel, double t) noexcept;
+double brakingSpeed(double v, double decel, double t) noexcept;
 
-// 4. Solve, warm-started from the previous working set shifted by one step when warm is set.
+// 4. Solve, warm-started (when warm is set) from the previous working set, as it is or shifted by
+// one step (shift).
 void shiftWorkingSet(const QpLayout& l, const qp::WorkingSet& prev, qp::WorkingSet& out) noexcept;
 const qp::QpResult& solve(const QpLayout& l, qp::QpSolver& solver, const qp::QpProblem& q,
-                          bool warm, qp::WorkingSet& warm_set) noexcept;
+                          bool warm, bool shift, qp::WorkingSet& warm_set) noexcept;
 
 // 5. Unpack a solution: u*, the predicted trajectory, slacks and the activity diagnostics.
 void unpack(const QpLayout& l, const MpcInput& in, const Condensed& cd, const qp::QpResult& r,
             MpcResult& out) noexcept;
 
+/// The deceleration [m/s^2, >= 0] that stops us behind every preceding vehicle in our lane,
+/// were it to brake at lead_brake_decel_mps2 now: v^2 / (2 (gap - collision_gap + v_P^2 /
+/// (2 a_P))) over the vehicles (0 without any).
+double requiredDecel(const MpcSettings& s, const MpcInput& in, const Footprint& own) noexcept;
+
 // The fallback (docs/controller.md): its input sequence from the last command `last_u` and the
-// plan (followed from index age + 1), and its prediction by the model (NaN when !predict).
-void fallback(const PredictionModel& model, const MpcSettings& s, const State& z0,
-              const Input& last_u, const Plan& plan, bool predict, MpcResult& out) noexcept;
+// plan (followed from index age + 1), and its prediction by the model (NaN when !predict). It
+// never accelerates, brakes at what the traffic requires (at least the comfort deceleration, at
+// most the emergency one), and stops braking at standstill (no reversing).
+void fallback(const PredictionModel& model, const MpcSettings& s, const MpcInput& in,
+              const Footprint& own, const Input& last_u, const Plan& plan, bool predict,
+              MpcResult& out) noexcept;
 
 }  // namespace truckmpc::mpc::detail
