@@ -64,6 +64,7 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false)
   };
   resetLead();
   std::vector<double> times;
+  double iterations = 0.0, steps = 0.0;
   times.reserve(1 << 20);
   mpc::MpcTiming sum;
   for (auto _ : st) {
@@ -76,6 +77,8 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false)
     const auto& r = ctrl.step(in);
     st.PauseTiming();
     times.push_back(r.timing.total_us);
+    iterations += r.qp_iterations;
+    ++steps;
     sum.linearise_us += r.timing.linearise_us;
     sum.condense_us += r.timing.condense_us;
     sum.constraints_us += r.timing.constraints_us;
@@ -103,6 +106,7 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false)
     st.counters["p99_us"] =
         times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
     st.counters["max_us"] = times.back();
+    st.counters["qp_iterations"] = iterations / steps;
     st.counters["share_linearise"] = sum.linearise_us / sum.total_us;
     st.counters["share_condense"] = sum.condense_us / sum.total_us;
     st.counters["share_constraints"] = sum.constraints_us / sum.total_us;
