@@ -230,7 +230,8 @@ void MpcController::reset() noexcept {
   ws_->plan.available = false;
 }
 
-// Sizes and finiteness (never trust the caller in the loop).
+// Sizes and finiteness (never trust the caller in the loop); the used H + 1 entries of a
+// vehicle's prediction finite too, its width and length not negative.
 bool MpcController::inputIsValid(const MpcInput& in) const noexcept {
   const int H = settings_.horizon;
   bool ok = static_cast<int>(in.z_ref.size()) >= H + 1 &&
@@ -241,11 +242,15 @@ bool MpcController::inputIsValid(const MpcInput& in) const noexcept {
     const auto& o = in.vehicles[v];
     ok = std::isfinite(o.x_m) && std::isfinite(o.y_m) && std::isfinite(o.heading_rad) &&
          std::isfinite(o.speed_mps) && std::isfinite(o.width_m) && std::isfinite(o.length_m) &&
-         std::isfinite(o.accel_mps2) &&
+         std::isfinite(o.accel_mps2) && o.width_m >= 0.0 && o.length_m >= 0.0 &&
          (o.predicted_xy.empty() || static_cast<int>(o.predicted_xy.size()) >= H + 1) &&
          (!o.has_path_coordinates ||
           (std::isfinite(o.path_s_m) && std::isfinite(o.path_d_m) &&
            (o.predicted_path_s.empty() || static_cast<int>(o.predicted_path_s.size()) >= H + 1)));
+    for (int k = 0; ok && k <= H && !o.predicted_xy.empty(); ++k)
+      ok = o.predicted_xy[k].allFinite();
+    for (int k = 0; ok && o.has_path_coordinates && k <= H && !o.predicted_path_s.empty(); ++k)
+      ok = std::isfinite(o.predicted_path_s[k]);
   }
   return ok;
 }
@@ -306,6 +311,10 @@ const MpcResult& MpcController::step(const MpcInput& in) noexcept {
     return finishWithFallback(MpcStatus::kFallback, in, t0);
 
   detail::unpack(w.layout, in, w.cd, r, result_);
+  if (!s.emergency_braking) {  // the layer's slacks are not part of the problem
+    result_.safety_slack = std::numeric_limits<double>::quiet_NaN();
+    result_.safe_distance_slack = std::numeric_limits<double>::quiet_NaN();
+  }
   result_.emergency_braking = result_.u[kAccel] < s.accel_min_mps2 - 1e-9;
   // Standstill: a plan that does not move off is replaced by holding the brake (no creep). The
   // plan itself is kept for the next step's warm start and linearisation.

@@ -112,8 +112,9 @@ TEST(MpcSafety, ExactPenaltyEqualsTheHardFormulationWhenFeasible) {
 }
 
 // The plan's end satisfies the braking set it was given, evaluated in closed form on the plan
-// itself: our stopping distance from v_H (jerk-limited ramp plus v^2 / 2 a_b) fits in the gap to
-// a lead that brakes at a_P from now, plus its own stopping distance, minus the collision gap.
+// itself: our stopping distance from v_H (jerk-limited ramp from a_max plus v^2 / 2 a_b) fits in
+// the gap to a lead that brakes at a_P from now, plus its own stopping distance, minus the
+// collision gap.
 TEST(MpcSafety, PlanEndsInTheBrakingSet) {
   const auto params = vehicle::loadDefaultTruck();
   MpcSettings s;
@@ -130,7 +131,10 @@ TEST(MpcSafety, PlanEndsInTheBrakingSet) {
       if (r.safety_slack > 1e-6) continue;  // the set could not be reached: no claim
       const double th = s.horizon * kDt, ab = s.emergency_decel_mps2, ap = s.lead_brake_decel_mps2;
       const double v_h = r.z_pred[s.horizon][kVx];
-      const double tau = (s.accel_max_mps2 + ab) / (2.0 * s.jerk_max_mps3);
+      // The jerk-limited ramp from up to a_max to -a_b: (a_max + a_b)^2 / (2 J a_b) (review 10; the
+      // half ramp (a_max + a_b) / (2 J) holds from a = 0 only). a_b = a_P here.
+      const double tau =
+          (s.accel_max_mps2 + ab) * (s.accel_max_mps2 + ab) / (2.0 * s.jerk_max_mps3 * ab);
       const double lead_x = gap0 + detail::brakingDistance(v_lead, ap, th);
       const double v_p = detail::brakingSpeed(v_lead, ap, th);
       const double stop = v_h * tau + v_h * v_h / (2.0 * ab);

@@ -99,7 +99,9 @@ struct MpcSettings {
   /// vehicle's brakes and the road's friction must allow it); also the fallback's limit [m/s^2].
   double emergency_decel_mps2 = 4.0;
   /// The deceleration a preceding vehicle is assumed able to brake with at any moment, for the
-  /// collision rows and the terminal set (GCDC table 5.3: 4 m/s^2 for every participant) [m/s^2].
+  /// collision rows and the terminal set (GCDC table 5.3: 4 m/s^2 for every participant); a
+  /// vehicle measured braking harder is assumed to go on with that. The worst case is the nearer
+  /// of this braking from now and the vehicle's prediction, when one is given [m/s^2].
   double lead_brake_decel_mps2 = 4.0;
   double collision_gap_m = 1.0;  ///< the smallest gap the safety layer allows [m]
   /// Exact-penalty weights of the safety layer's slacks, per unit of slack.
@@ -140,7 +142,7 @@ struct OtherVehicle {
   double y_m = 0.0;          ///< global Y [m]
   double heading_rad = 0.0;  ///< heading [rad]
   double speed_mps = 0.0;    ///< speed along its heading [m/s]
-  double width_m = 2.55;     ///< W_P [m]
+  double width_m = 2.55;     ///< W_P (>= 0) [m]
   /// Body length, bumper to bumper; (x_m, y_m) is the centre of its footprint. 0 = a point (the
   /// thesis' position-to-position distance) [m].
   double length_m = 0.0;
@@ -148,8 +150,9 @@ struct OtherVehicle {
   /// predicts min(accel_mps2, 0) until standstill: a braking vehicle is predicted to go on
   /// braking, an accelerating one at constant speed.
   double accel_mps2 = 0.0;
-  /// Optional predicted positions at t_0 + i T_s, i = 0..H (size H+1); empty: the prediction above
-  /// along its heading.
+  /// Optional predicted positions at t_0 + i T_s, i = 0..H (size H+1, finite); empty: the
+  /// prediction above along its heading. Used by the nominal rows; the safety layer's worst case is
+  /// the nearer of it and braking at lead_brake_decel_mps2 from now.
   std::span<const Eigen::Vector2d> predicted_xy;
   /// Optional coordinates along and across our reference path, for roads that curve (a
   /// map-matched object): path_s_m is the arc length of its centre ahead of z_ref[0] along the

@@ -256,7 +256,9 @@ void longitudinalRows(const MpcSettings& s, const MpcInput& in, const QpLayout& 
 }
 
 double brakingDistance(double v, double decel, double t) noexcept {
-  if (decel <= 0.0) return v * t;
+  // A vehicle that is not moving forward (reversing towards us) is predicted at its speed: its
+  // braking is not counted on.
+  if (decel <= 0.0 || v <= 0.0) return v * t;
   const double t_stop = v / decel;
   return t < t_stop ? v * t - 0.5 * decel * t * t : 0.5 * v * t_stop;
 }
@@ -315,35 +317,48 @@ class Track {
         z_ref_(in.z_ref),
         dt_(s.dt_s),
         decel_nom_(std::max(-o.accel_mps2, 0.0)),
-        decel_worst_(s.emergency_braking ? s.lead_brake_decel_mps2 : decel_nom_),
+        // The worst case is never milder than the braking measured now.
+        decel_worst_(s.emergency_braking ? std::max(s.lead_brake_decel_mps2, decel_nom_)
+                                         : decel_nom_),
         dir_(std::cos(o.heading_rad), std::sin(o.heading_rad)) {}
-  /// Advances the path's arc length to reference point k (call for k = 1, 2, .. in order).
+  /// Advances the path's arc length to reference point k (call for k = 1, 2, .. in order): the
+  /// arc through both points with the heading change between them (exact on a circular arc, the
+  /// chord on a straight line).
   void advance(int k) noexcept {
     const State& a = z_ref_[k - 1];
     const State& b = z_ref_[k];
-    path_s_ += std::hypot(b[kX] - a[kX], b[kY] - a[kY]);
+    const double chord = std::hypot(b[kX] - a[kX], b[kY] - a[kY]);
+    const double h = 0.5 * wrapAngle(b[kPsi] - a[kPsi]);
+    path_s_ += std::abs(h) > 1e-6 ? chord * h / std::sin(h) : chord * (1.0 + h * h / 6.0);
   }
+  /// Nominal: the prediction when given, else its measured braking continued (accelerations
+  /// not). Worst case: the nearer of that and braking at decel_worst from now.
   double along(int k, bool worst) const noexcept {
-    const double t = k * dt_;
-    if (o_.has_path_coordinates) {
-      const double s = !o_.predicted_path_s.empty()
-                           ? o_.predicted_path_s[k]
-                           : o_.path_s_m + brakingDistance(o_.speed_mps, decel(worst), t);
-      return s - path_s_;
-    }
-    const Eigen::Vector2d p = position(k, worst);
-    const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
-    return c * (p.x() - z_ref_[k][kX]) + sn * (p.y() - z_ref_[k][kY]);
+    const double nominal = alongNominal(k);
+    return worst ? std::min(nominal, alongBraking(k)) : nominal;
+  }
+  /// The worst-case stopping point along the track ahead of z_ref,k were it to brake at
+  /// decel_worst from step k: the nearer of the nominal and the braking motion's.
+  double stop(int k) const noexcept {
+    const double vn = speedNominal(k), vb = speedBraking(k);
+    return std::min(alongNominal(k) + vn * vn / (2.0 * decel_worst_),
+                    alongBraking(k) + vb * vb / (2.0 * decel_worst_));
   }
   double across(int k, const State& pose) const noexcept {
     const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
     if (o_.has_path_coordinates) {
       return o_.path_d_m - (-sn * (pose[kX] - z_ref_[k][kX]) + c * (pose[kY] - z_ref_[k][kY]));
     }
-    const Eigen::Vector2d p = position(k, false);
+    const Eigen::Vector2d p = position(k);
     return -sn * (p.x() - pose[kX]) + c * (p.y() - pose[kY]);
   }
   double speed(int k, bool worst) const noexcept {
+    if (!worst) return speedNominal(k);
+    return alongBraking(k) <= alongNominal(k) ? speedBraking(k) : speedNominal(k);
+  }
+
+ private:
+  double speedNominal(int k) const noexcept {
     if (o_.has_path_coordinates && !o_.predicted_path_s.empty()) {
       return std::max(o_.predicted_path_s[k] - o_.predicted_path_s[k - 1], 0.0) / dt_;
     }
@@ -352,16 +367,35 @@ class Track {
       const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
       return std::max(c * d.x() + sn * d.y(), 0.0) / dt_;
     }
-    const double v = brakingSpeed(o_.speed_mps, decel(worst), k * dt_);
+    return speedBraking(k, decel_nom_);
+  }
+  // Braking at decel from now (the prediction not used), along the track.
+  double speedBraking(int k, double decel) const noexcept {
+    const double v = brakingSpeed(o_.speed_mps, decel, k * dt_);
     return o_.has_path_coordinates ? v : v * std::cos(o_.heading_rad - z_ref_[k][kPsi]);
   }
-
- private:
-  double decel(bool worst) const noexcept { return worst ? decel_worst_ : decel_nom_; }
-  Eigen::Vector2d position(int k, bool worst) const noexcept {
+  double speedBraking(int k) const noexcept { return speedBraking(k, decel_worst_); }
+  double alongBraking(int k, double decel) const noexcept {
+    const double d = brakingDistance(o_.speed_mps, decel, k * dt_);
+    if (o_.has_path_coordinates) return o_.path_s_m + d - path_s_;
+    return alongOf(Eigen::Vector2d(o_.x_m, o_.y_m) + d * dir_, k);
+  }
+  double alongBraking(int k) const noexcept { return alongBraking(k, decel_worst_); }
+  double alongNominal(int k) const noexcept {
+    if (o_.has_path_coordinates) {
+      return !o_.predicted_path_s.empty() ? o_.predicted_path_s[k] - path_s_
+                                          : alongBraking(k, decel_nom_);
+    }
+    return !o_.predicted_xy.empty() ? alongOf(o_.predicted_xy[k], k) : alongBraking(k, decel_nom_);
+  }
+  double alongOf(const Eigen::Vector2d& p, int k) const noexcept {
+    const double c = std::cos(z_ref_[k][kPsi]), sn = std::sin(z_ref_[k][kPsi]);
+    return c * (p.x() - z_ref_[k][kX]) + sn * (p.y() - z_ref_[k][kY]);
+  }
+  Eigen::Vector2d position(int k) const noexcept {
     if (!o_.predicted_xy.empty()) return o_.predicted_xy[k];
     return Eigen::Vector2d(o_.x_m, o_.y_m) +
-           brakingDistance(o_.speed_mps, decel(worst), k * dt_) * dir_;
+           brakingDistance(o_.speed_mps, decel_nom_, k * dt_) * dir_;
   }
   const OtherVehicle& o_;
   std::span<const State> z_ref_;
@@ -384,21 +418,28 @@ double halfLength(const MpcSettings& s, const OtherVehicle& o) noexcept {
   return s.gap_between_bumpers ? 0.5 * o.length_m : 0.0;
 }
 
-// The terminal braking set (safety layer): our stopping distance from v_H, v tau + v^2 / (2 a_b)
-// with the jerk-limited ramp tau = (a_max + a_b) / (2 J), is bounded above on the speeds the
-// horizon can reach, [v_lo, v_ub], by its chord: v^2 <= (v_lo + v_ub) v - v_lo v_ub. So
-// stopping distance <= beta v_H - gamma, linear in the QP's variables.
-struct BrakingChord {
-  double beta = 0.0, gamma = 0.0;
-};
+}  // namespace
+
+// The terminal braking set (safety layer). Our backup manoeuvre from step H ramps at the jerk
+// limit J from a_{H-1} <= a_max to -a_s and holds it, a_s = min(a_b, a_P): braking no harder than
+// the lead keeps the gap unimodal, so stopping behind its stopping point keeps the gap at every
+// time in between. Its stopping distance from (v, a_0) is (a_0 + a_s)^2 v / (2 J a_s) + v^2 /
+// (2 a_s) + c(a_0), c <= 0: at most tau v + v^2 / (2 a_s), tau = (a_max + a_s)^2 / (2 J a_s) (the
+// half ramp (a_max + a_s) / (2 J) is the delay from a_0 = 0 only). On the speeds the horizon can
+// reach, [v_lo, v_ub], v^2 is bounded above by its chord (v_lo + v_ub) v - v_lo v_ub, so the
+// stopping distance is at most beta v_H - gamma, linear in the QP's variables.
 BrakingChord brakingChord(const MpcSettings& s, double v0) noexcept {
   const double th = s.horizon * s.dt_s, ab = s.emergency_decel_mps2;
-  const double v_ub = std::max(v0, 0.0) + s.accel_max_mps2 * th + 0.5;
-  const double v_lo = std::max(0.0, v0 - (ab + 0.5) * th);
-  const double tau = (s.accel_max_mps2 + ab) / (2.0 * s.jerk_max_mps3);
-  return {(v_lo + v_ub) / (2.0 * ab) + tau, v_lo * v_ub / (2.0 * ab)};
+  const double as = std::min(ab, s.lead_brake_decel_mps2);
+  BrakingChord c;
+  c.v_ub = std::max(v0, 0.0) + s.accel_max_mps2 * th + 0.5;
+  c.v_lo = std::max(0.0, v0 - (ab + 0.5) * th);
+  c.decel = as;
+  c.tau = (s.accel_max_mps2 + as) * (s.accel_max_mps2 + as) / (2.0 * s.jerk_max_mps3 * as);
+  c.beta = (c.v_lo + c.v_ub) / (2.0 * as) + c.tau;
+  c.gamma = c.v_lo * c.v_ub / (2.0 * as);
+  return c;
 }
-}  // namespace
 
 // Our predicted pose for the lateral-overlap test is the previous plan shifted by one step
 // (else the reference). The frame of eq. 3.30 is turned by the reference heading (the lane's
@@ -472,10 +513,8 @@ int distanceRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l, co
         // The braking set: from step H we can stop behind it even if it brakes at a_P (worst
         // case): gap_H - (beta v_H - gamma) >= collision_gap - v_P,H^2 / (2 a_P).
         if (safety) {
-          const double vw = track.speed(k, true);
           setRow(l, l.brakingRow(v), -cpsi * gx - spsi * gy - chord.beta * gv, ss, 1.0,
-                 s.collision_gap_m - vw * vw / (2.0 * s.lead_brake_decel_mps2) - chord.gamma -
-                     free_worst + chord.beta * v_free,
+                 s.collision_gap_m - (track.stop(k) - shift) - chord.gamma + chord.beta * v_free,
                  written, q);
         }
       }
@@ -565,14 +604,17 @@ double requiredDecel(const MpcSettings& s, const MpcInput& in, const Footprint& 
   for (const auto& o : in.vehicles) {
     const double half_len = halfLength(s, o);
     const double ahead = aheadNow(in, o);
-    const double across =
-        o.has_path_coordinates ? o.path_d_m : -sp * (o.x_m - in.z0[kX]) + cp * (o.y_m - in.z0[kY]);
+    const State& r = in.z_ref[0];
+    const double across = o.has_path_coordinates
+                              ? o.path_d_m - (-std::sin(r[kPsi]) * (in.z0[kX] - r[kX]) +
+                                              std::cos(r[kPsi]) * (in.z0[kY] - r[kY]))
+                              : -sp * (o.x_m - in.z0[kX]) + cp * (o.y_m - in.z0[kY]);
     if (ahead + half_len + own.rear <= 0.0 ||
         std::abs(across) >= 0.5 * o.width_m + own.half_width + s.lateral_clearance_m)
       continue;
     const double vp = std::max(o.speed_mps, 0.0);
-    const double room = ahead - half_len - own.front - s.collision_gap_m +
-                        vp * vp / (2.0 * s.lead_brake_decel_mps2);
+    const double a_p = std::max(s.lead_brake_decel_mps2, -o.accel_mps2);  // as Track's worst case
+    const double room = ahead - half_len - own.front - s.collision_gap_m + vp * vp / (2.0 * a_p);
     need = std::max(need, room > 1e-3 ? v * v / (2.0 * room) : kInf);
   }
   return need;

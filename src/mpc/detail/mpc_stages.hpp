@@ -108,9 +108,17 @@ int distanceRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l, co
 void longitudinalRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
                       const Condensed& cd, qp::QpProblem& q) noexcept;
 /// The along-path motion of another vehicle braking at decel >= 0 from speed v until it stops:
-/// distance covered after t, and its speed then.
+/// distance covered after t, and its speed then (clamped at 0). A vehicle with v <= 0 (reversing)
+/// moves at v: its braking is not counted on.
 double brakingDistance(double v, double decel, double t) noexcept;
 double brakingSpeed(double v, double decel, double t) noexcept;
+/// The braking terminal set's bound on our stopping distance from the speed v_H at the end of
+/// the horizon: d_stop(v) = tau v + v^2 / (2 a_s) <= beta v - gamma on [v_lo, v_ub], the speeds
+/// the horizon can reach from v0 (chord of v^2).
+struct BrakingChord {
+  double v_lo = 0.0, v_ub = 0.0, tau = 0.0, decel = 0.0, beta = 0.0, gamma = 0.0;
+};
+BrakingChord brakingChord(const MpcSettings& s, double v0) noexcept;
 
 // 4. Solve, warm-started (when warm is set) from the previous working set, as it is or shifted by
 // one step (shift).
@@ -123,8 +131,8 @@ void unpack(const QpLayout& l, const MpcInput& in, const Condensed& cd, const qp
             MpcResult& out) noexcept;
 
 /// The deceleration [m/s^2, >= 0] that stops us behind every preceding vehicle in our lane,
-/// were it to brake at lead_brake_decel_mps2 now: v^2 / (2 (gap - collision_gap + v_P^2 /
-/// (2 a_P))) over the vehicles (0 without any).
+/// were it to brake at a_w = max(lead_brake_decel_mps2, its measured braking) now: v^2 / (2 (gap -
+/// collision_gap + v_P^2 / (2 a_w))) over the vehicles (0 without any).
 double requiredDecel(const MpcSettings& s, const MpcInput& in, const Footprint& own) noexcept;
 
 // The fallback (docs/controller.md): its input sequence from the last command `last_u` and the
