@@ -520,6 +520,7 @@ namespace truckmpc::mpc {
 namespace {
 
 constexpr double kDt = 0.05;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Bug (review 10): inputIsValid checked the sizes of predicted_xy / predicted_path_s but not
 // their values, and not the signs of width and length: a NaN prediction reached the QP's rows,
@@ -560,6 +561,62 @@ TEST(MpcSafetyRows, InvalidVehicleFieldsAreInvalidInput) {
   EXPECT_EQ(mpc.step(in).status, MpcStatus::kInvalidInput);
   lead.width_m = 2.55;
   EXPECT_EQ(mpc.step(in).status, MpcStatus::kOptimal);
+}
+
+// The constant structure set in the constructor: every slack column bounded below by 0 with
+// the common quadratic weight and its own linear weight (rho_lin for the state and a_y slacks,
+// then comfort, safety, safe distance per vehicle); the comfort rows a~_i + eps_dec >= a_min -
+// a_ref,i, and the input bound at -a_b. Without the layer the comfort rows are free and zero.
+TEST(MpcSafetyRows, ControllerSlackColumnsAndComfortRows) {
+  const auto params = vehicle::loadDefaultTruck();
+  for (const bool layer : {true, false}) {
+    MpcSettings s;
+    s.emergency_braking = layer;
+    s.max_vehicles = 3;
+    MpcController mpc(params, s);
+    const detail::QpLayout l = detail::QpLayout::make(s.horizon, s.max_vehicles);
+    ASSERT_EQ(mpc.numQpVariables(), l.n);
+    ASSERT_EQ(mpc.numQpRows(), l.m);
+    std::vector<State> zr(s.horizon + 1);
+    std::vector<Input> ur(s.horizon + 1, Input::Zero());
+    for (int k = 0; k <= s.horizon; ++k) {
+      zr[k] << 10.0 * kDt * k, 0, 0, 10, 0, 0;
+      ur[k][kAccel] = -0.3 + 0.05 * k;
+    }
+    MpcInput in;
+    in.z0 = zr[0];
+    in.z_ref = zr;
+    in.u_ref = ur;
+    ASSERT_EQ(mpc.step(in).status, MpcStatus::kOptimal);
+    const qp::QpProblem& q = mpc.lastQp();
+    for (int c = l.nu; c < l.n; ++c) {
+      EXPECT_EQ(q.l(c), 0.0) << c;
+      EXPECT_EQ(q.u(c), kInf) << c;
+      EXPECT_EQ(q.H(c, c), 2.0 * s.slack_weight_quadratic) << c;
+      const double w = c < l.nu + detail::kNumSlacks ? s.slack_weight_linear
+                       : c == l.slackDecel()         ? s.comfort_decel_weight
+                       : c == l.slackSafety()        ? s.safety_weight
+                                                     : s.safe_distance_weight;
+      EXPECT_EQ(q.f(c), w) << c;
+    }
+    for (int v = 0; v < s.max_vehicles; ++v)
+      EXPECT_EQ(q.f(l.slackDistance(v)), s.safe_distance_weight);
+    for (int i = 0; i < s.horizon; ++i) {
+      const int r = l.row_long + 2 * i;
+      const int a = kNumInputs * i + kAccel;
+      EXPECT_EQ(q.l(a), (layer ? -s.emergency_decel_mps2 : s.accel_min_mps2) - ur[i][kAccel]);
+      if (!layer) {
+        EXPECT_EQ(q.l_c(r), -kInf);
+        EXPECT_EQ(q.C.row(r).cwiseAbs().maxCoeff(), 0.0);
+        continue;
+      }
+      EXPECT_EQ(q.l_c(r), s.accel_min_mps2 - ur[i][kAccel]) << i;
+      EXPECT_EQ(q.u_c(r), kInf);
+      EXPECT_EQ(q.C(r, a), 1.0);
+      EXPECT_EQ(q.C(r, l.slackDecel()), 1.0);
+      EXPECT_EQ(q.C.row(r).cwiseAbs().sum(), 2.0) << i;
+    }
+  }
 }
 
 // Bug (review 10): without the safety layer the result reported safety_slack = 0 and
