@@ -9,6 +9,7 @@
 
 #include "sim/detail/estimator.hpp"
 #include "sim/detail/plants.hpp"
+#include "sim/detail/safety.hpp"
 #include "truckmpc/common/validation.hpp"
 #include "truckmpc/vehicle/four_wheel_plant.hpp"
 
@@ -28,6 +29,9 @@ const char* toString(PlantKind p) noexcept {
 const char* toString(LongitudinalInterface i) noexcept {
   return i == LongitudinalInterface::kCruiseLookahead ? "cruise_lookahead"
                                                       : "acceleration_feedforward";
+}
+const char* toString(RunEnd e) noexcept {
+  return e == RunEnd::kCompleted ? "completed" : "collision";
 }
 const char* toString(PredictionTyres t) noexcept {
   return t == PredictionTyres::kMatched ? "matched" : "table_5_1";
@@ -64,6 +68,37 @@ void RunSpec::validate() const {
             ">= 0 m/s");
     require(std::isfinite(v.width_m) && v.width_m > 0.0 && v.width_m < 5.0, f + ".width_m",
             v.width_m, "(0, 5) m");
+    require(std::isfinite(v.length_m) && v.length_m >= 0.0 && v.length_m <= 30.0, f + ".length_m",
+            v.length_m, "[0, 30] m");
+    require(std::isfinite(v.s_m) && std::abs(v.s_m) <= 1e6, f + ".s_m", v.s_m, "[-1e6, 1e6] m");
+    require(std::isfinite(v.lane_offset_m) && std::abs(v.lane_offset_m) <= 20.0,
+            f + ".lane_offset_m", v.lane_offset_m, "[-20, 20] m");
+    for (const auto& g : v.stop_and_go) {
+      const std::string e = f + ".events.stop_and_go";
+      require(std::isfinite(g.t_s) && g.t_s >= 0.0, e + ".t_s", g.t_s, ">= 0 s");
+      require(g.cycles >= 1 && g.cycles <= 1000, e + ".cycles", g.cycles, "[1, 1000]");
+      require(std::isfinite(g.decel_mps2) && g.decel_mps2 > 0.0, e + ".decel_mps2", g.decel_mps2,
+              "> 0 m/s^2");
+      require(std::isfinite(g.accel_mps2) && g.accel_mps2 > 0.0, e + ".accel_mps2", g.accel_mps2,
+              "> 0 m/s^2");
+      require(std::isfinite(g.stop_s) && g.stop_s >= 0.0, e + ".stop_s", g.stop_s, ">= 0 s");
+      require(std::isfinite(g.cruise_s) && g.cruise_s >= 0.0, e + ".cruise_s", g.cruise_s,
+              ">= 0 s");
+      require(std::isfinite(g.speed_mps) && g.speed_mps >= 0.0, e + ".speed_mps", g.speed_mps,
+              ">= 0 m/s");
+    }
+    if (v.cut_in) {
+      const std::string e = f + ".events.cut_in";
+      const CutIn& c = *v.cut_in;
+      require(std::isfinite(c.t_s) && c.t_s >= 0.0, e + ".t_s", c.t_s, ">= 0 s");
+      require(std::isfinite(c.gap_m) && c.gap_m >= 0.0, e + ".gap_m", c.gap_m, ">= 0 m");
+      require(std::isfinite(c.relative_speed_mps), e + ".relative_speed_mps", c.relative_speed_mps,
+              "a finite number");
+      require(std::isfinite(c.duration_s) && c.duration_s > 0.0, e + ".duration_s", c.duration_s,
+              "> 0 s");
+      require(std::isfinite(c.lane_offset_m) && std::abs(c.lane_offset_m) <= 20.0,
+              e + ".lane_offset_m", c.lane_offset_m, "[-20, 20] m");
+    }
     for (const auto& c : v.speed_changes) {
       const std::string g = f + ".speed_changes";
       require(std::isfinite(c.t_s) && c.t_s >= 0.0, g + ".t_s", c.t_s, ">= 0 s");
@@ -117,24 +152,29 @@ int checkedSteps(const RunSpec& spec, const reference::Trajectory& ref) {
 
 // The other vehicles at time t as the controller sees them (constant-velocity prediction by the
 // controller, or their scripted future with perfect V2V).
-void updateVehicles(const RunSpec& spec, double t, std::vector<mpc::OtherVehicle>& others,
+void updateVehicles(const RunSpec& spec, const std::vector<ScriptedVehicle>& traffic, double t,
+                    std::vector<mpc::OtherVehicle>& others,
                     std::vector<std::vector<Eigen::Vector2d>>& predicted) {
   const int H = spec.controller.horizon;
   const double dt = spec.controller.dt_s;
   for (std::size_t v = 0; v < others.size(); ++v) {
-    const VehiclePose p = poseAt(spec.vehicles[v], t);
+    const VehiclePose p = poseAt(traffic[v], t);
     auto& o = others[v];
     o.x_m = p.x_m;
     o.y_m = p.y_m;
     o.heading_rad = p.heading_rad;
     o.speed_mps = p.speed_mps;
-    o.width_m = spec.vehicles[v].width_m;
-    // Its acceleration (V2V; a tracker's estimate): the script's, by a 10 ms backward difference.
-    o.accel_mps2 =
-        t > 0.0 ? (p.speed_mps - poseAt(spec.vehicles[v], t - 0.01).speed_mps) / 0.01 : 0.0;
+    o.width_m = traffic[v].width_m;
+    o.length_m = traffic[v].length_m;
+    // Its acceleration (V2V; a tracker's estimate): the script's, by a 10 ms backward difference
+    // (0 just after a cut-in placed it: its script restarts there).
+    const bool just_placed = traffic[v].restart.t_s > t - 0.01 && traffic[v].restart.t_s <= t;
+    o.accel_mps2 = t > 0.0 && !just_placed
+                       ? (p.speed_mps - poseAt(traffic[v], t - 0.01).speed_mps) / 0.01
+                       : 0.0;
     if (spec.vehicles_prediction_scripted) {
       for (int i = 0; i <= H; ++i) {
-        const VehiclePose q = poseAt(spec.vehicles[v], t + i * dt);
+        const VehiclePose q = poseAt(traffic[v], t + i * dt);
         predicted[v][i] = Eigen::Vector2d(q.x_m, q.y_m);
       }
       o.predicted_xy = predicted[v];
@@ -142,10 +182,19 @@ void updateVehicles(const RunSpec& spec, double t, std::vector<mpc::OtherVehicle
   }
 }
 
+// Our front bumper ahead of the CoG as the controller's gap counts it (MpcSettings::
+// gap_between_bumpers): l_f + front_overhang_m when the vehicle file gives a length, else 0.
+double controllerFrontM(const vehicle::ChassisParams& c) {
+  return c.length_m > 0.0 ? c.lf_m + c.front_overhang_m : 0.0;
+}
+
 // The safe-distance rule at the plant: the vehicle ahead that overlaps laterally (eq. 3.30)
-// with the least margin gap - d_safe goes into row.gap_m and row.d_safe_m.
+// with the least margin gap - d_safe goes into row.gap_m and row.d_safe_m. The gap is the
+// controller's: bumper to bumper (own_front_m, the other's length_m / 2) when
+// cs.gap_between_bumpers, centre to centre otherwise.
 void measureGap(const State& z, const std::vector<mpc::OtherVehicle>& others,
-                const mpc::MpcSettings& cs, double own_half_width, TraceRow& row) {
+                const mpc::MpcSettings& cs, double own_half_width, double own_front_m,
+                TraceRow& row) {
   const double cp = std::cos(z[kPsi]), sp = std::sin(z[kPsi]);
   for (const auto& o : others) {
     const double dx = o.x_m - z[kX], dy = o.y_m - z[kY];
@@ -153,10 +202,11 @@ void measureGap(const State& z, const std::vector<mpc::OtherVehicle>& others,
     const bool applies =
         x_rel > 0.0 && std::abs(y_rel) < 0.5 * o.width_m + own_half_width + cs.lateral_clearance_m;
     if (!applies) continue;
+    const double gap = cs.gap_between_bumpers ? x_rel - own_front_m - 0.5 * o.length_m : x_rel;
     const double d_safe =
         std::max(cs.min_distance_m, cs.headway_s * z[kVx] + cs.standstill_distance_m);
-    if (!std::isfinite(row.gap_m) || x_rel - d_safe < row.gap_m - row.d_safe_m) {
-      row.gap_m = x_rel;
+    if (!std::isfinite(row.gap_m) || gap - d_safe < row.gap_m - row.d_safe_m) {
+      row.gap_m = gap;
       row.d_safe_m = d_safe;
     }
   }
@@ -187,6 +237,36 @@ TraceRow traceRow(double t, const State& z, const reference::Trajectory& ref, in
   return row;
 }
 
+// Triggers the cut-ins due at control instant t from the true truck state (front bumper and
+// speed), once each.
+void triggerCutIns(std::vector<ScriptedVehicle>& traffic, double t, const State& z,
+                   const detail::TruckBody& body, double s_guess_m) {
+  for (auto& v : traffic) {
+    if (!v.cut_in || std::isfinite(v.restart.t_s) || t < v.cut_in->t_s - 1e-9) continue;
+    const double fx = z[kX] + body.front_m * std::cos(z[kPsi]);
+    const double fy = z[kY] + body.front_m * std::sin(z[kPsi]);
+    triggerCutIn(v, t, alongLine(v, fx, fy, s_guess_m + body.front_m), z[kVx]);
+  }
+}
+
+// The reference sample in [0, k] nearest to our position along the track, searched from kr
+// (re-anchoring after being held back: the reference never runs ahead of us to be caught up).
+int anchoredSample(const reference::Trajectory& ref, const State& z, int kr, int k) {
+  auto along = [&](int i) {
+    return std::cos(ref.z[i][kPsi]) * (z[kX] - ref.z[i][kX]) +
+           std::sin(ref.z[i][kPsi]) * (z[kY] - ref.z[i][kY]);
+  };
+  kr = std::clamp(kr, 0, k);
+  while (kr > 0 && along(kr) < 0.0) --kr;
+  while (kr < k && along(kr + 1) >= 0.0) ++kr;
+  if (kr < k && std::abs(along(kr + 1)) < std::abs(along(kr))) ++kr;
+  return kr;
+}
+
+// A command this far below the reference's acceleration while a vehicle is constrained counts
+// as being held back by it [m/s^2].
+constexpr double kHeldBackAccelMarginMps2 = 0.1;
+
 }  // namespace
 
 RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& ref,
@@ -214,16 +294,32 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   std::vector<std::vector<Eigen::Vector2d>> predicted(nveh, std::vector<Eigen::Vector2d>(H + 1));
   const double own_half_width = 0.5 * params.chassis.width_m;
 
+  // The other vehicles' scripts for this run: stop-and-go expanded once (no allocation per
+  // step), cut-ins resolved when they trigger.
+  std::vector<ScriptedVehicle> traffic = spec.vehicles;
+  for (auto& v : traffic) {
+    v.speed_changes = expandedSpeedChanges(v);
+    v.stop_and_go.clear();
+  }
+  const detail::TruckBody body = detail::truckBody(params.chassis);
+  const double own_front_m = controllerFrontM(params.chassis);
+  detail::SafetyMonitor monitor(body, own_half_width + cs.lateral_clearance_m, traffic);
+  monitor.observe(0.0, plant->state());
+
   Input u_prev = ref.u[0];
   double max_lat = 0.0, max_long = 0.0;
+  int emergency_steps = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   int kr = 0;  // reference clock: k, unless re-timed behind a preceding vehicle
   bool held_back = false;
+  // Once a vehicle has held us back, the reference is re-anchored to our position for the rest
+  // of the run (issue 10 item 4); before that, the thesis' timing (k) is kept exactly.
+  bool anchored = false;
   auto alongTrack = [&](const State& zz, int i) {
     return std::cos(ref.z[i][kPsi]) * (zz[kX] - ref.z[i][kX]) +
            std::sin(ref.z[i][kPsi]) * (zz[kY] - ref.z[i][kY]);
   };
-  for (int k = 0; k < steps; ++k, ++kr) {
+  for (int k = 0; k < steps && !monitor.collided(); ++k, ++kr) {
     const double t = k * dt;
     const State z = plant->state();
     // What the controller sees.
@@ -233,9 +329,12 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
       z_meas[kY] += spec.position_noise_std_m * noise(rng);
     }
     if (spec.odometry_kalman) estimator.update(z, z_meas, rng, noise);
-    updateVehicles(spec, t, others, predicted);
+    triggerCutIns(traffic, t, z, body, ref.s_m[std::min(kr, ref.size() - 1)]);
+    updateVehicles(spec, traffic, t, others, predicted);
     // Re-timing uses what the controller sees, not the truth.
-    if (spec.retime_behind_vehicle && held_back) {
+    if (spec.retime_behind_vehicle && anchored) {
+      kr = anchoredSample(ref, z_meas, kr, k);
+    } else if (spec.retime_behind_vehicle && held_back) {
       while (kr > 0 && alongTrack(z_meas, kr) < -spec.retime_threshold_m) --kr;
     }
     mpc::MpcInput in;
@@ -246,23 +345,34 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     in.vehicles = others;
     const auto& r = controller.step(in);
     held_back = r.distance_constraint_binding;
+    if (nveh > 0 && (r.distance_constraint_binding || r.fallback ||
+                     (r.distance_constraint_active &&
+                      r.u[kAccel] < ref.u[kr][kAccel] - kHeldBackAccelMarginMps2))) {
+      anchored = true;
+    }
+    if (r.u[kAccel] < cs.accel_min_mps2 - 1e-6) ++emergency_steps;
     if (observer) observer(k, controller.lastQp());
 
     TraceRow row = traceRow(t, z, ref, kr, r, *plant);
-    measureGap(z, others, cs, own_half_width, row);
+    measureGap(z, others, cs, own_half_width, own_front_m, row);
     out.trace.push_back(row);
 
-    plant->advance(r.u, dt, max_lat, max_long);
+    plant->advance(r.u, dt, max_lat, max_long,
+                   [&](double elapsed) { return monitor.observe(t + elapsed, plant->state()); });
     u_prev = r.u;
   }
+  if (monitor.collided()) out.end = RunEnd::kCollision;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.metrics = computeMetrics(out.trace, dt);
   out.metrics.max_lateral_accel_mps2 = max_lat;
   out.metrics.max_abs_long_accel_mps2 = max_long;
   plant->rollExtremes(out.metrics);
+  monitor.fill(out.metrics);
+  out.metrics.emergency_braking_s = emergency_steps * dt;
   out.metrics.sim_wall_time_s = wall;
-  out.metrics.real_time_factor = wall > 0.0 ? steps * dt / wall : 0.0;
+  out.metrics.real_time_factor =
+      wall > 0.0 ? static_cast<double>(out.trace.size()) * dt / wall : 0.0;
   return out;
 }
 

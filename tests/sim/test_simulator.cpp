@@ -545,6 +545,7 @@ TEST(ClosedLoopBicycle, FollowsASlowerVehicleAtTheSafeDistance) {
   lead.name = "lead";
   lead.x_m = 40.0;
   lead.speed_mps = 9.0;
+  lead.length_m = 0.0;  // the thesis' point vehicle (eq. 3.28), as scenarios/follow_slower.yaml
   spec.vehicles.push_back(lead);
   const auto ref =
       makeReference(straightRoad(800.0), reference::SpeedProfile::constant(10.0), spec);
@@ -567,6 +568,7 @@ TEST(ClosedLoopBicycle, LaneChangeIntoTrafficKeepsTheSafeDistance) {
   other.x_m = 25.0;
   other.y_m = 3.5;
   other.speed_mps = 10.0;
+  other.length_m = 0.0;  // the thesis' point vehicle, as scenarios/lane_change_into_traffic.yaml
   other.speed_changes.push_back({6.0, 9.0, 0.5});
   spec.vehicles.push_back(other);
   const auto ref = makeReference(reference::makeLaneChange(laneChange(400.0)),

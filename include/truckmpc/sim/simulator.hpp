@@ -10,12 +10,15 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "truckmpc/common/types.hpp"
 #include "truckmpc/mpc/mpc_controller.hpp"
+#include "truckmpc/reference/path.hpp"
 #include "truckmpc/reference/trajectory.hpp"
 #include "truckmpc/vehicle/bicycle_model.hpp"
 #include "truckmpc/vehicle/vehicle_params.hpp"
@@ -41,24 +44,96 @@ struct LaneShift {
   double duration_s = 6.0;  ///< [s]
 };
 
-/// Another vehicle: kinematic motion along its initial heading with scripted speed and lateral
-/// offset.
+/// Stop-and-go cycles of another vehicle: from t_s on, `cycles` times: brake at decel_mps2 to
+/// standstill, stand still for stop_s, accelerate at accel_mps2 to speed_mps, drive at it for
+/// cruise_s. The first braking starts from the speed the script has at t_s; a speed change
+/// whose time falls inside the cycles starts after them.
+struct StopAndGo {
+  double t_s = 0.0;         ///< start of the first braking [s]
+  int cycles = 1;           ///< number of stop/restart cycles [-]
+  double decel_mps2 = 2.0;  ///< braking deceleration, magnitude [m/s^2]
+  double stop_s = 5.0;      ///< time at standstill per cycle [s]
+  double accel_mps2 = 1.0;  ///< drive-off acceleration [m/s^2]
+  double speed_mps = 10.0;  ///< speed driven off to [m/s]
+  double cruise_s = 10.0;   ///< time at speed_mps before the next cycle's braking [s]
+};
+
+/// A cut-in from the adjacent lane, placed relative to the truck when it triggers: at t_s the
+/// vehicle is put gap_m ahead of the truck's front bumper (bumper to bumper, along its lane's
+/// line: the road's arc length, or its heading for a straight-line vehicle), at the truck's speed
+/// plus relative_speed_mps, and moves from its lateral offset to lane_offset_m over duration_s
+/// (the cosine profile of LaneShift). Resolved once, by the simulator, from the true truck state.
+struct CutIn {
+  double t_s = 0.0;                  ///< trigger time [s]
+  double gap_m = 15.0;               ///< bumper-to-bumper gap at the trigger [m]
+  double relative_speed_mps = -1.0;  ///< its speed minus the truck's at the trigger [m/s]
+  double duration_s = 3.0;           ///< lateral move into the lane [s]
+  double lane_offset_m = 0.0;  ///< lateral offset it moves to (road: from the centre line) [m]
+};
+
+/// The script of a vehicle restarted from a given state (a triggered cut-in): from t_s on, the
+/// distance is measured from s_m at speed_mps, and only the speed changes starting at or after
+/// t_s apply. Filled by the simulator; t_s = infinity (the default) means none.
+struct ScriptRestart {
+  double t_s = std::numeric_limits<double>::infinity();  ///< [s]
+  double s_m = 0.0;        ///< distance along its line (road arc length) at t_s [m]
+  double speed_mps = 0.0;  ///< [m/s]
+};
+
+/// Another vehicle: kinematic motion along its initial heading (a straight line from x_m, y_m),
+/// or along a road (`road` non-null: its centre line, at arc length s_m and lateral offset
+/// lane_offset_m), with scripted speed and lateral offset. Its position is the centre of its
+/// footprint (length_m x width_m).
 struct ScriptedVehicle {
   std::string name = "vehicle";
-  double x_m = 0.0, y_m = 0.0;  ///< initial position of its reference point (CoG) [m]
-  double heading_rad = 0.0;     ///< direction of its lane [rad]
+  double x_m = 0.0, y_m = 0.0;  ///< initial position of its centre (straight-line vehicle) [m]
+  double heading_rad = 0.0;     ///< direction of its lane (straight-line vehicle) [rad]
   double speed_mps = 0.0;       ///< initial speed [m/s]
   double width_m = 2.55;        ///< W_P [m]
+  double length_m = 4.5;        ///< body length, bumper to bumper (default: a car) [m]
   std::vector<SpeedChange> speed_changes;
   std::vector<LaneShift> lane_shifts;
+  /// Non-null: the vehicle follows this road's centre line (the run's reference path); x_m,
+  /// y_m and heading_rad are then unused. Its scripted distance is the road's arc length.
+  std::shared_ptr<const reference::Path> road;
+  double s_m = 0.0;            ///< road vehicle: arc length of its centre at t = 0 [m]
+  double lane_offset_m = 0.0;  ///< road vehicle: lateral offset from the centre line, left + [m]
+  std::vector<StopAndGo> stop_and_go;
+  std::optional<CutIn> cut_in;
+  ScriptRestart restart;  ///< set by the simulator when the cut-in triggers
 };
+
+/// The speed changes of a vehicle with its stop-and-go cycles expanded into speed changes
+/// (sorted by time; the cycles' own timing is exact: braking from the scripted speed at t_s).
+std::vector<SpeedChange> expandedSpeedChanges(const ScriptedVehicle& v);
 
 /// The pose and speed of a scripted vehicle at time t.
 struct VehiclePose {
   double x_m = 0.0, y_m = 0.0, heading_rad = 0.0, speed_mps = 0.0;
 };
-/// Evaluates the script at time t_s (closed form, piecewise; no integration drift).
+/// Evaluates the script at time t_s (closed form, piecewise; no integration drift). The pose of a
+/// road vehicle is the road's point at its arc length, moved by its lateral offset along the
+/// normal; its heading is the road's tangent plus the lane-change angle atan(d_lat/dt / ds/dt
+/// (1 - kappa lat)) and its speed the true speed of that point. A vehicle with stop_and_go
+/// expands it on every call (allocates); the simulator expands once at the start of a run.
 VehiclePose poseAt(const ScriptedVehicle& v, double t_s) noexcept;
+
+/// Distance along the vehicle's line (road arc length, or along its heading) and scripted
+/// speed along it at t_s (the longitudinal part of poseAt) [m, m/s].
+struct ScriptProgress {
+  double s_m = 0.0, speed_mps = 0.0;
+};
+ScriptProgress progressAt(const ScriptedVehicle& v, double t_s) noexcept;
+
+/// The coordinate along the vehicle's line (road arc length, or distance along its heading from
+/// x_m, y_m) of the point nearest to (x_m, y_m); s_guess starts the search on a road [m].
+double alongLine(const ScriptedVehicle& v, double x_m, double y_m, double s_guess_m) noexcept;
+
+/// Triggers v's cut-in at t_s for a truck whose front bumper lies at front_s_m along the
+/// vehicle's line and drives at speed_mps: sets v.restart (centre gap_m + length_m / 2 ahead of
+/// the bumper, at speed_mps + relative_speed_mps, not below 0) and appends the lane shift to
+/// cut_in.lane_offset_m.
+void triggerCutIn(ScriptedVehicle& v, double t_s, double front_s_m, double speed_mps);
 
 /// How the four-wheel plant realises the MPC's acceleration command a.
 enum class LongitudinalInterface {
@@ -181,12 +256,12 @@ struct RunMetrics {
   int safe_distance_violations = 0;   ///< control instants with gap < d_safe
   double time_to_trajectory_s = NAN;  ///< after which |lateral error| < 0.1 m for good
   // Safety in traffic, plant truth at every plant step (filled by the simulator).
-  int collisions = 0;                     ///< other vehicles our footprint overlapped
-  double first_collision_s = NAN;         ///< time of the first overlap; the run ends there
-  double min_time_to_collision_s = NAN;   ///< min bumper gap / closing speed, while closing [s]
-  double min_bumper_gap_m = NAN;          ///< min bumper-to-bumper gap along the path, our lane [m]
-  double emergency_braking_s = 0.0;       ///< time with the command below accel_min_mps2 [s]
-  double min_speed_mps = NAN;             ///< smallest plant v_x; negative = it reversed [m/s]
+  int collisions = 0;                    ///< other vehicles our footprint overlapped
+  double first_collision_s = NAN;        ///< time of the first overlap; the run ends there
+  double min_time_to_collision_s = NAN;  ///< min bumper gap / closing speed, while closing [s]
+  double min_bumper_gap_m = NAN;         ///< min bumper-to-bumper gap along the path, our lane [m]
+  double emergency_braking_s = 0.0;      ///< time with the command below accel_min_mps2 [s]
+  double min_speed_mps = NAN;            ///< smallest plant v_x; negative = it reversed [m/s]
   int qp_failures = 0;
   int fallback_steps = 0;
   Stats controller_step_us;
@@ -198,9 +273,17 @@ struct RunMetrics {
 /// Computes the metrics of a trace (one function for every run).
 RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s);
 
+/// How a run ended.
+enum class RunEnd {
+  kCompleted,  ///< the whole duration was simulated
+  kCollision,  ///< our footprint overlapped another vehicle's: the run stopped there
+};
+const char* toString(RunEnd e) noexcept;
+
 /// The outcome of a run.
 struct RunResult {
   RunSpec spec;
+  RunEnd end = RunEnd::kCompleted;
   std::vector<TraceRow> trace;
   RunMetrics metrics;
 };

@@ -18,14 +18,17 @@ class BicyclePlant final : public Plant {
     z_ = z0;
     last_u_.setZero();
   }
-  void advance(const Input& u, double dt, double& max_lat, double& max_long) noexcept override {
+  void advance(const Input& u, double dt, double& max_lat, double& max_long,
+               const PlantStepObserver& observer) noexcept override {
     const int n = std::max(1, static_cast<int>(std::lround(dt / dt_)));
     const double h = dt / n;
     last_u_ = u;
     for (int i = 0; i < n; ++i) {
       z_ = model_.step(z_, u, h);
+      holdWhenBraking(u);
       max_lat = std::max(max_lat, std::abs(lateralAccel()));
       max_long = std::max(max_long, std::abs(longAccel()));
+      if (observer && observer((i + 1) * h)) return;
     }
   }
   const State& state() const noexcept override { return z_; }
@@ -39,6 +42,16 @@ class BicyclePlant final : public Plant {
   }
 
  private:
+  // A brake is a friction force against the motion: it stops the truck and holds it at rest,
+  // it never drives it backwards. The bicycle model's a is a signed force, so a braking command
+  // that would take v_x below zero ends at rest instead (with the brake holding the chassis).
+  void holdWhenBraking(const Input& u) noexcept {
+    if (u[kAccel] <= 0.0 && z_[kVx] <= 0.0) {
+      z_[kVx] = 0.0;
+      z_[kVy] = 0.0;
+      z_[kYawRate] = 0.0;
+    }
+  }
   static vehicle::BicycleOptions makeOptions(const RunSpec& s) {
     vehicle::BicycleOptions o = s.controller.model;
     o.heading = s.plant_heading;
@@ -64,7 +77,8 @@ class FourWheel final : public Plant {
     max_ltr_ = max_roll_ = 0.0;
     lift_steps_ = 0;
   }
-  void advance(const Input& u, double dt, double& max_lat, double& max_long) noexcept override {
+  void advance(const Input& u, double dt, double& max_lat, double& max_long,
+               const PlantStepObserver& observer) noexcept override {
     const double v0 = plant_.state()[kVx];
     // Thesis section 5.1: the acceleration command becomes a velocity reference T_R ahead.
     const double v_ref = v0 + u[kAccel] * lookahead_;
@@ -83,6 +97,7 @@ class FourWheel final : public Plant {
           {max_ltr_, std::abs(d.load_transfer_ratio[0]), std::abs(d.load_transfer_ratio[1])});
       max_roll_ = std::max(max_roll_, std::abs(d.roll_rad));
       if (d.wheel_lift) ++lift_steps_;
+      if (observer && observer((i + 1) * h)) return;
     }
   }
   void rollExtremes(RunMetrics& m) const noexcept override {
