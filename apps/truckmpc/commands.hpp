@@ -31,6 +31,7 @@ constexpr int kExitOk = 0;
 constexpr int kExitNotSolved = 1;   ///< qp: the QP was not solved
 constexpr int kExitBadInput = 2;    ///< a bad argument or input file, an I/O error
 constexpr int kExitQpFailures = 3;  ///< run, suite: QP failures/fallbacks over the limit
+constexpr int kExitCollision = 4;  ///< run, suite: some run ended in a collision (takes precedence)
 
 /// Creates `dir` and checks that it is a writable folder, before any work is done; throws
 /// std::invalid_argument naming `option`, the folder and the system's reason.

@@ -43,7 +43,7 @@ int runScenario(const RunArgs& a) {
   prepareOutDir(a.out, "--out");
   if (!a.dump_qp.empty()) prepareOutDir(a.dump_qp, "--dump-qp");
   const bool single = file.runs.size() == 1;
-  std::vector<std::string> failed;
+  std::vector<std::string> failed, collided;
   for (const auto& r : file.runs) {
     const std::string sub_dir =
         single ? "" : "/" + (r.variant.empty() ? "" : r.variant + "/") + plantDir(r);
@@ -70,6 +70,14 @@ int runScenario(const RunArgs& a) {
         "QP fail %d  median %.1f us  -> %s\n",
         r.spec.name.c_str(), m.all.lateral_max_m, m.all.longitudinal_mean_m, m.speed_error_max_mps,
         m.max_lateral_accel_mps2, m.qp_failures, m.controller_step_us.median, dir.c_str());
+    if (result.end == sim::RunEnd::kCollision) {
+      char b[160];
+      std::snprintf(b, sizeof b, "%s (t = %.3f s, %d vehicle(s))", r.spec.name.c_str(),
+                    m.first_collision_s, m.collisions);
+      collided.push_back(b);
+      std::printf("%-40s end: collision at t = %.3f s with %d vehicle(s)\n", r.spec.name.c_str(),
+                  m.first_collision_s, m.collisions);
+    }
     std::fflush(stdout);  // a progress line survives a kill
     const double rate = io::qpFailureRate(m);
     if (rate > a.max_qp_failure_rate) {
@@ -78,6 +86,12 @@ int runScenario(const RunArgs& a) {
       failed.push_back(r.spec.name + b);
     }
   }
+  if (!collided.empty()) {
+    std::string list;
+    for (const auto& f : collided) list += (list.empty() ? "" : ", ") + f;
+    std::fprintf(stderr, "truckmpc run: error: %zu run(s) ended in a collision: %s\n",
+                 collided.size(), list.c_str());
+  }
   if (!failed.empty()) {
     std::string list;
     for (const auto& f : failed) list += (list.empty() ? "" : ", ") + f;
@@ -85,9 +99,9 @@ int runScenario(const RunArgs& a) {
                  "truckmpc run: error: QP failures or fallbacks in more than %.1f %% of the "
                  "control steps (--max-qp-failure-rate %g) in %zu run(s): %s\n",
                  100.0 * a.max_qp_failure_rate, a.max_qp_failure_rate, failed.size(), list.c_str());
-    return kExitQpFailures;
+    if (collided.empty()) return kExitQpFailures;
   }
-  return kExitOk;
+  return collided.empty() ? kExitOk : kExitCollision;
 }
 }  // namespace
 

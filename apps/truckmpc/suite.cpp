@@ -32,6 +32,12 @@ int runSuiteCommand(const SuiteArgs& a) {
     std::string why;
     if (!plotRuns(r.plot_dirs, why)) std::cerr << "plots skipped: " << why << std::endl;
   }
+  if (!r.collided_runs.empty()) {
+    std::string list;
+    for (const auto& f : r.collided_runs) list += (list.empty() ? "" : ", ") + f;
+    std::fprintf(stderr, "truckmpc suite: error: %zu run(s) ended in a collision: %s\n",
+                 r.collided_runs.size(), list.c_str());
+  }
   if (!r.failed_runs.empty()) {
     std::string list;
     for (const auto& f : r.failed_runs) list += (list.empty() ? "" : ", ") + f;
@@ -40,9 +46,9 @@ int runSuiteCommand(const SuiteArgs& a) {
                  "control steps (--max-qp-failure-rate %g) in %zu run(s): %s\n",
                  100.0 * a.max_qp_failure_rate, a.max_qp_failure_rate, r.failed_runs.size(),
                  list.c_str());
-    return kExitQpFailures;
+    if (r.collided_runs.empty()) return kExitQpFailures;
   }
-  return kExitOk;
+  return r.collided_runs.empty() ? kExitOk : kExitCollision;
 }
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -42,6 +43,10 @@ using Clock = std::chrono::steady_clock;
 const char* const kScenarios[] = {
     "straight",     "lane_change", "turn",     "follow_slower", "lane_change_into_traffic",
     "offset_start", "noise",       "real_road"};
+// Safety in traffic (issue 10), thesis truck only, reported in their own section; their targets
+// are apart from the thesis experiments' global ones.
+const char* const kTrafficScenarios[] = {"lead_emergency_brake", "stop_and_go", "cut_in",
+                                         "follow_in_curve"};
 
 constexpr double kOffsetSearchMax = 8.0;  // [m]
 // The realistic truck the thesis experiments are repeated on.
@@ -108,13 +113,13 @@ void publish(const fs::path& stage, const fs::path& out) {
 
 // Everything the runs produce, for the report.
 struct SuiteData {
-  std::vector<Done> done, realistic;
+  std::vector<Done> done, realistic, traffic;
   Json experiments = Json::array(), timing_experiments = Json::array();
   Json offsets = Json::array();
   std::map<std::string, std::pair<double, double>> largest;  // label -> (recovered, with |a_y|<=2)
   Json timing = Json::array();
   std::vector<std::pair<int, sim::Stats>> timing_rows;
-  std::vector<std::string> run_dirs, failed_runs;
+  std::vector<std::string> run_dirs, failed_runs, collided_runs;
   double wall = 0.0;
 };
 
@@ -224,10 +229,11 @@ namespace {
 // realistic truck, or none: the thesis truck); the runs go to `out`. Plots are drawn for one
 // representative run of each family of the thesis truck (drawing all of them takes a minute).
 void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std::string& label,
-                bool plots, std::vector<Done> SuiteData::*out, SuiteData& d) {
+                bool plots, std::span<const char* const> names, std::vector<Done> SuiteData::*out,
+                SuiteData& d) {
   std::vector<ScenarioFile> files;
   int total = 0;
-  for (const char* name : kScenarios) {
+  for (const char* name : names) {
     files.push_back(loadScenarioFile(opt.scenarios_dir + "/" + name + ".yaml", ov));
     total += static_cast<int>(files.back().runs.size());
   }
@@ -251,6 +257,11 @@ void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std:
       if (rate > opt.max_qp_failure_rate) {
         d.failed_runs.push_back(run.spec.name + " (" + fmt(100.0 * rate, 1) + " %)");
       }
+      // A collision fails the run whatever else it scores (issue 10 item 1).
+      if (r.end == sim::RunEnd::kCollision) {
+        d.collided_runs.push_back(run.spec.name + " (t = " + fmt(r.metrics.first_collision_s, 2) +
+                                  " s)");
+      }
       (d.*out).push_back({run.scenario, run.variant, run.spec.plant, run.spec, r.metrics});
       char line[256];
       std::snprintf(line, sizeof line, "[%s%d/%d] %-44s lat max %.3f m, %.2f s", label.c_str(),
@@ -265,11 +276,12 @@ void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std:
 // realistic truck (roll, load transfer, Magic Formula tyres, steering actuator, AMT: no thesis
 // figures to compare with; reported on their own).
 void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
-  runShipped(opt, ScenarioOverrides{}, "", true, &SuiteData::done, d);
+  runShipped(opt, ScenarioOverrides{}, "", true, kScenarios, &SuiteData::done, d);
   ScenarioOverrides ov;
   ov.vehicle_file = kRealisticTruck;
   ov.name_prefix = "realistic_truck/";
-  runShipped(opt, ov, "realistic ", false, &SuiteData::realistic, d);
+  runShipped(opt, ov, "realistic ", false, kScenarios, &SuiteData::realistic, d);
+  runShipped(opt, ScenarioOverrides{}, "traffic ", true, kTrafficScenarios, &SuiteData::traffic, d);
 }
 
 // The largest start offset recovered from.
@@ -584,6 +596,43 @@ void reportRealisticTruck(std::ostringstream& md, std::vector<Target>& targets, 
                                  0.0, std::to_string(realistic_failures)));
 }
 
+// Issue 10: the traffic scenarios' safety figures (plant truth at every plant step) and targets.
+void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
+                           const SuiteData& d) {
+  md << "\n## Safety in traffic (issue 10)\n\n"
+     << "Plant truth at every plant step: footprint overlap (oriented rectangles), the gap bumper "
+        "to bumper along our heading to the vehicles in our corridor, time to collision = gap / "
+        "closing speed, the smallest v_x. Emergency braking: time with the command below "
+        "a_min. A collision ends the run (end = collision) and fails it.\n\n"
+     << "| run | end | collisions | first collision | min bumper gap | min TTC | violations | "
+        "emergency braking | min v_x | QP failures | fallback steps |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int collisions = 0, failures = 0;
+  double min_speed = INFINITY, brake_gap = INFINITY;
+  for (const auto& t : d.traffic) {
+    const auto& m = t.m;
+    md << "| " << t.spec.name << " | " << (m.collisions > 0 ? "**collision**" : "completed")
+       << " | " << m.collisions << " | " << fmt(m.first_collision_s, 2) << " s | "
+       << fmt(m.min_bumper_gap_m, 2) << " m | " << fmt(m.min_time_to_collision_s, 2) << " s | "
+       << m.safe_distance_violations << " | " << fmt(m.emergency_braking_s, 2) << " s | "
+       << fmt(m.min_speed_mps, 3) << " m/s | " << m.qp_failures << " | " << m.fallback_steps
+       << " |\n";
+    collisions += m.collisions;
+    failures += m.qp_failures;
+    if (std::isfinite(m.min_speed_mps)) min_speed = std::min(min_speed, m.min_speed_mps);
+    if (t.scenario == "lead_emergency_brake" && std::isfinite(m.min_bumper_gap_m))
+      brake_gap = std::min(brake_gap, m.min_bumper_gap_m);
+  }
+  targets.push_back(targetAtMost("traffic scenarios: zero collisions (all runs)", collisions, 0.0,
+                                 std::to_string(collisions)));
+  targets.push_back(targetAtLeast("traffic scenarios: never reversing (min v_x >= 0)", min_speed,
+                                  0.0, fmt(min_speed, 3) + " m/s"));
+  targets.push_back(targetAtLeast("lead_emergency_brake: bumper gap never below r_safe = 5 m",
+                                  brake_gap, 5.0, fmt(brake_gap, 2) + " m"));
+  targets.push_back(targetAtMost("traffic scenarios: zero QP failures (all runs)", failures, 0.0,
+                                 std::to_string(failures)));
+}
+
 // Targets over every run; the timing targets apart (timing.json).
 std::vector<Target> globalTargets(std::vector<Target>& targets, const SuiteData& d) {
   using sim::PlantKind;
@@ -654,6 +703,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   SuiteResult suite_result;
   suite_result.plot_dirs = d.run_dirs;
   suite_result.failed_runs = d.failed_runs;
+  suite_result.collided_runs = d.collided_runs;
 
   // 2. Score and report: results.json (deterministic), timing.json (wall-clock), report.md.
   Json results;
@@ -680,6 +730,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   reportTable62(md, targets, d, th);
   reportTable63(md, targets, d, th);
   reportTrafficAndRoads(md, targets, d, th);
+  reportSafetyInTraffic(md, targets, d);
   reportTiming(md, targets, d, th);
   const std::vector<Target> timing_targets = globalTargets(targets, d);
   reportRealisticTruck(md, targets, d, th);

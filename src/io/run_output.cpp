@@ -47,6 +47,7 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   j["run"] = s.name;
   j["plant"] = sim::toString(s.plant);
   j["seed"] = s.seed;
+  j["end"] = sim::toString(r.end);
   const nlohmann::ordered_json all = errorsJson(m.all);
   for (auto it = all.begin(); it != all.end(); ++it) {
     if (it.key() != "samples") j[it.key()] = it.value();
@@ -62,6 +63,12 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   j["min_gap_m"] = number(m.min_gap_m);
   j["min_gap_margin_m"] = number(m.min_gap_margin_m);
   j["safe_distance_violations"] = m.safe_distance_violations;
+  j["collisions"] = m.collisions;
+  j["first_collision_s"] = number(m.first_collision_s);
+  j["min_bumper_gap_m"] = number(m.min_bumper_gap_m);
+  j["min_time_to_collision_s"] = number(m.min_time_to_collision_s);
+  j["emergency_braking_s"] = number(m.emergency_braking_s);
+  j["min_speed_mps"] = number(m.min_speed_mps);
   j["time_to_trajectory_s"] = number(m.time_to_trajectory_s);
   j["qp_failures"] = m.qp_failures;
   j["fallback_steps"] = m.fallback_steps;

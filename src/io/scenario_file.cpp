@@ -1,10 +1,12 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 #include "truckmpc/io/scenario_file.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <new>
 #include <set>
 #include <stdexcept>
@@ -133,14 +135,64 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   }
 }
 
-sim::ScriptedVehicle readVehicle(YamlMap& v, int index) {
+// One entry of a vehicle's `events` list (docs/scenarios.md).
+void readEvent(YamlMap& e, sim::ScriptedVehicle& out) {
+  const std::string type =
+      e.choice("type", {"brake", "accelerate", "stop_and_go", "cut_in", "cut_out"}, "brake");
+  if (type == "brake" || type == "accelerate") {
+    sim::SpeedChange sc;
+    sc.t_s = e.number("t_s", 0.0, 3600.0);
+    sc.speed_mps =
+        type == "brake" ? e.number("speed_mps", 0.0, 60.0, 0.0) : e.number("speed_mps", 0.0, 60.0);
+    sc.accel_mps2 =
+        type == "brake" ? e.number("decel_mps2", 0.01, 10.0) : e.number("accel_mps2", 0.01, 10.0);
+    out.speed_changes.push_back(sc);
+  } else if (type == "stop_and_go") {
+    sim::StopAndGo g;
+    g.t_s = e.number("t_s", 0.0, 3600.0);
+    g.cycles = static_cast<int>(e.integer("cycles", 1, 1000, g.cycles));
+    g.decel_mps2 = e.number("decel_mps2", 0.01, 10.0, g.decel_mps2);
+    g.stop_s = e.number("stop_s", 0.0, 3600.0, g.stop_s);
+    g.accel_mps2 = e.number("accel_mps2", 0.01, 10.0, g.accel_mps2);
+    g.speed_mps = e.number("speed_mps", 0.0, 60.0, out.speed_mps);
+    g.cruise_s = e.number("cruise_s", 0.0, 3600.0, g.cruise_s);
+    out.stop_and_go.push_back(g);
+  } else if (type == "cut_in") {
+    if (out.cut_in) e.fail("type", "= 'cut_in' is given twice; allowed: one cut-in per vehicle");
+    sim::CutIn c;
+    c.t_s = e.number("t_s", 0.0, 3600.0);
+    c.gap_m = e.number("gap_m", 0.0, 1000.0);
+    c.relative_speed_mps = e.number("relative_speed_mps", -60.0, 60.0, c.relative_speed_mps);
+    c.duration_s = e.number("duration_s", 0.1, 60.0, c.duration_s);
+    c.lane_offset_m = e.number("lane_offset_m", -20.0, 20.0, c.lane_offset_m);
+    out.cut_in = c;
+  } else {
+    sim::LaneShift ls;
+    ls.t_s = e.number("t_s", 0.0, 3600.0);
+    ls.offset_m = e.number("offset_m", -20.0, 20.0);
+    ls.duration_s = e.number("duration_s", 0.1, 60.0, ls.duration_s);
+    out.lane_shifts.push_back(ls);
+  }
+  e.finish();
+}
+
+// A vehicle: on a straight line (`along: line`, the thesis' x_m, y_m, heading_deg) or on the
+// road (`along: road`, at s_m and lane_offset_m; the road is set once it is built).
+sim::ScriptedVehicle readVehicle(YamlMap& v, int index, bool& on_road) {
   sim::ScriptedVehicle out;
   out.name = v.string("name", "vehicle" + std::to_string(index));
-  out.x_m = v.number("x_m", -1e6, 1e6);
-  out.y_m = v.number("y_m", -1e6, 1e6);
-  out.heading_rad = v.number("heading_deg", -360.0, 360.0, 0.0) * kDeg;
+  on_road = v.choice("along", {"line", "road"}, "line") == "road";
+  if (on_road) {
+    out.s_m = v.number("s_m", -1e5, 1e5);
+    out.lane_offset_m = v.number("lane_offset_m", -20.0, 20.0, 0.0);
+  } else {
+    out.x_m = v.number("x_m", -1e6, 1e6);
+    out.y_m = v.number("y_m", -1e6, 1e6);
+    out.heading_rad = v.number("heading_deg", -360.0, 360.0, 0.0) * kDeg;
+  }
   out.speed_mps = v.number("speed_mps", 0.0, 60.0);
   out.width_m = v.number("width_m", 0.5, 4.0, out.width_m);
+  out.length_m = v.number("length_m", 0.0, 30.0, out.length_m);
   for (auto& c : v.maps("speed_changes")) {
     sim::SpeedChange sc;
     sc.t_s = c.number("t_s", 0.0, 3600.0);
@@ -157,6 +209,11 @@ sim::ScriptedVehicle readVehicle(YamlMap& v, int index) {
     c.finish();
     out.lane_shifts.push_back(ls);
   }
+  for (auto& e : v.maps("events")) readEvent(e, out);
+  // Scripts run in time order (a later entry of the list may start earlier).
+  std::stable_sort(
+      out.speed_changes.begin(), out.speed_changes.end(),
+      [](const sim::SpeedChange& a, const sim::SpeedChange& b) { return a.t_s < b.t_s; });
   v.finish();
   return out;
 }
@@ -199,7 +256,7 @@ std::vector<sim::PlantKind> readPlants(YamlMap& root, const YAML::Node& node,
 }
 
 // The run settings outside the controller: plant, start, noise, re-timing, other vehicles.
-void readRunSettings(YamlMap& root, sim::RunSpec& spec) {
+void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_road) {
   if (auto p = root.optionalMap("plant")) {
     spec.bicycle_dt_s = p->number("bicycle_dt_s", 1e-4, 1.0, spec.bicycle_dt_s);
     spec.bicycle_integrator = integrator(*p, "bicycle_integrator", spec.bicycle_integrator);
@@ -234,7 +291,11 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec) {
       "scripted";
   {
     int k = 0;
-    for (auto& v : root.maps("vehicles")) spec.vehicles.push_back(readVehicle(v, k++));
+    for (auto& v : root.maps("vehicles")) {
+      bool road = false;
+      spec.vehicles.push_back(readVehicle(v, k++, road));
+      on_road.push_back(road);
+    }
   }
 }
 
@@ -389,7 +450,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
 
   if (auto c = root.optionalMap("controller")) readController(*c, spec.controller);
   if (ov.horizon > 0) spec.controller.horizon = ov.horizon;
-  readRunSettings(root, spec);
+  std::vector<bool> on_road;
+  readRunSettings(root, spec, on_road);
 
   // Speed first: a lane change's geometry depends on it.
   YamlMap speed = root.map("speed");
@@ -399,6 +461,10 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
 
   std::vector<double> limit_s, limit_v;
   const reference::Path path = readRoad(root, file, v_cruise, base, limit_s, limit_v);
+  // Vehicles `along: road` follow the run's own road geometry (arc length, not time).
+  const auto road = std::make_shared<const reference::Path>(path);
+  for (std::size_t i = 0; i < spec.vehicles.size(); ++i)
+    if (on_road[i]) spec.vehicles[i].road = road;
 
   const reference::SpeedProfile profile =
       readSpeedProfile(speed, profile_kind, v_cruise, path, limit_s, limit_v, file);

@@ -346,14 +346,15 @@ TEST(BadArguments, SeedOutOfRangeIsRejected) {
 
 TEST(QpFailures, RunOverTheLimitExitsThree) {
   TempDir dir;
-  // A standing vehicle 8 m ahead: the hard safe-distance constraint is infeasible at once.
+  // A standing point vehicle 24 m ahead: the hard safe distance (20 m, 0.9 s horizon) is
+  // infeasible at once; the fallback's 1 m/s^2 stops short of it within the 2 s (18 m).
   const std::string file = dir.write("blocked.yaml", R"(name: blocked
 plants: [bicycle]
 duration_s: 2
 road: {type: straight, length_m: 300}
 speed: {profile: constant, speed_mps: 10}
 vehicles:
-  - {name: wall, x_m: 8, y_m: 0, speed_mps: 0}
+  - {name: wall, x_m: 24, y_m: 0, speed_mps: 0, length_m: 0}
 )");
   const Outcome o = cli(dir, "run " + q(file) + " --no-plots --out " + q(dir / "out"));
   EXPECT_EQ(o.code, 3) << o.err;
@@ -366,6 +367,29 @@ vehicles:
       cli(dir, "run " + q(file) + " --no-plots --max-qp-failure-rate 1 --out " + q(dir / "out2"))
           .code,
       0);
+}
+
+TEST(Collisions, RunEndingInACollisionExitsFour) {
+  TempDir dir;
+  // A standing car 8 m ahead (centre): hit within the first second whatever the controller does.
+  const std::string file = dir.write("wall.yaml", R"(name: wall
+plants: [bicycle]
+duration_s: 2
+road: {type: straight, length_m: 300}
+speed: {profile: constant, speed_mps: 10}
+vehicles:
+  - {name: wall, x_m: 8, y_m: 0, speed_mps: 0}
+)");
+  // Even with every QP failure allowed: a collision fails the run on its own.
+  const Outcome o =
+      cli(dir, "run " + q(file) + " --no-plots --max-qp-failure-rate 1 --out " + q(dir / "out"));
+  EXPECT_EQ(o.code, 4) << o.err;
+  EXPECT_EQ(o.errLines(), 1) << o.err;
+  EXPECT_NE(o.err.find("collision"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("wall/bicycle"), std::string::npos) << o.err;
+  const std::string summary = readFile(dir / "out/summary.json");
+  EXPECT_NE(summary.find("\"end\": \"collision\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"collisions\": 1"), std::string::npos) << summary;
 }
 
 TEST(QpFailures, ShippedScenarioExitsZero) {

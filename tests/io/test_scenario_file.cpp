@@ -48,6 +48,10 @@ TEST(ShippedScenarios, EveryFileLoadsWithTheExpectedRuns) {
       {"lane_change_into_traffic", 2},
       {"offset_start", 18},
       {"real_road", 6},
+      {"lead_emergency_brake", 2},
+      {"stop_and_go", 2},
+      {"cut_in", 2},
+      {"follow_in_curve", 2},
   };
   std::set<std::string> on_disk;
   for (const auto& e : fs::directory_iterator(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios")) {
@@ -231,6 +235,76 @@ TEST(BadScenario, UnknownKeyInAVehicle) {
   expectRejected(std::string(kGood) +
                      "vehicles:\n  - {name: lead, x_m: 40, y_m: 0, speed_mps: 9, colour: red}\n",
                  {"colour"});
+}
+
+TEST(TrafficSchema, RoadVehiclesAndTheirEvents) {
+  TempDir dir;
+  const auto f = loadScenarioFile(dir.write("traffic.yaml", std::string(kGood) + R"(vehicles:
+  - name: lead
+    along: road
+    s_m: 30
+    lane_offset_m: -0.5
+    speed_mps: 9
+    length_m: 5
+    width_m: 1.8
+    events:
+      - {type: stop_and_go, t_s: 5, cycles: 2, stop_s: 3}
+      - {type: brake, t_s: 2, decel_mps2: 4, speed_mps: 3}
+      - {type: accelerate, t_s: 3, accel_mps2: 0.5, speed_mps: 8}
+      - {type: cut_out, t_s: 20, offset_m: 3.5}
+  - name: cutter
+    along: road
+    s_m: 0
+    lane_offset_m: 3.5
+    speed_mps: 10
+    events:
+      - {type: cut_in, t_s: 4, gap_m: 15, relative_speed_mps: -1}
+  - {name: thesis, x_m: 40, y_m: 0, speed_mps: 9}
+)"));
+  const auto& vs = f.runs.at(0).spec.vehicles;
+  ASSERT_EQ(vs.size(), 3u);
+  const sim::ScriptedVehicle& lead = vs[0];
+  ASSERT_TRUE(lead.road);
+  EXPECT_NEAR(lead.road->length(), 100.0, 1e-9);  // the run's own road
+  EXPECT_DOUBLE_EQ(lead.s_m, 30.0);
+  EXPECT_DOUBLE_EQ(lead.lane_offset_m, -0.5);
+  EXPECT_DOUBLE_EQ(lead.length_m, 5.0);
+  EXPECT_DOUBLE_EQ(lead.width_m, 1.8);
+  ASSERT_EQ(lead.speed_changes.size(), 2u);  // in time order
+  EXPECT_DOUBLE_EQ(lead.speed_changes[0].t_s, 2.0);
+  EXPECT_DOUBLE_EQ(lead.speed_changes[0].accel_mps2, 4.0);
+  EXPECT_DOUBLE_EQ(lead.speed_changes[0].speed_mps, 3.0);
+  EXPECT_DOUBLE_EQ(lead.speed_changes[1].speed_mps, 8.0);
+  ASSERT_EQ(lead.stop_and_go.size(), 1u);
+  EXPECT_EQ(lead.stop_and_go[0].cycles, 2);
+  EXPECT_DOUBLE_EQ(lead.stop_and_go[0].stop_s, 3.0);
+  EXPECT_DOUBLE_EQ(lead.stop_and_go[0].speed_mps, 9.0);  // default: its own speed
+  ASSERT_EQ(lead.lane_shifts.size(), 1u);
+  EXPECT_DOUBLE_EQ(lead.lane_shifts[0].offset_m, 3.5);
+  ASSERT_TRUE(vs[1].cut_in);
+  EXPECT_DOUBLE_EQ(vs[1].cut_in->gap_m, 15.0);
+  EXPECT_DOUBLE_EQ(vs[1].cut_in->relative_speed_mps, -1.0);
+  EXPECT_DOUBLE_EQ(vs[1].cut_in->lane_offset_m, 0.0);
+  EXPECT_FALSE(vs[2].road);  // a straight-line vehicle, as before
+  EXPECT_DOUBLE_EQ(vs[2].x_m, 40.0);
+  EXPECT_DOUBLE_EQ(vs[2].length_m, 4.5);
+}
+
+TEST(TrafficSchema, ErrorsNameTheDottedField) {
+  const std::string base = std::string(kGood) + "vehicles:\n  - name: lead\n    along: road\n";
+  expectRejected(base + "    speed_mps: 9\n", {"bad.yaml", "vehicles[0].s_m"});
+  expectRejected(
+      base + "    s_m: 10\n    speed_mps: 9\n    events:\n      - {type: brake, t_s: 1}\n",
+      {"bad.yaml", "vehicles[0].events[0].decel_mps2"});
+  expectRejected(
+      base +
+          "    s_m: 10\n    speed_mps: 9\n    events:\n      - {type: cut_in, t_s: 1, gap_m: -3}\n",
+      {"bad.yaml", "vehicles[0].events[0].gap_m"});
+  expectRejected(base + "    s_m: 10\n    speed_mps: 9\n    events:\n      - {type: teleport}\n",
+                 {"bad.yaml", "vehicles[0].events[0].type", "cut_in"});
+  expectRejected(base + "    s_m: 10\n    speed_mps: 9\n    x_m: 3\n", {"x_m"});
+  expectRejected(base + "    s_m: 10\n    speed_mps: 9\n    length_m: 40\n",
+                 {"vehicles[0].length_m"});
 }
 
 TEST(BadScenario, WrongType) {

@@ -9,12 +9,32 @@
 namespace truckmpc::testing {
 
 inline void expectSummaryKeys(const nlohmann::json& j) {
-  for (const char* k :
-       {"lateral_error_mean_m", "lateral_error_max_m", "longitudinal_error_mean_m",
-        "longitudinal_error_max_m", "manoeuvre", "speed_error_max_mps", "max_lateral_accel_mps2",
-        "max_abs_long_accel_mps2", "max_jerk_mps3", "min_gap_m", "min_gap_margin_m",
-        "safe_distance_violations", "time_to_trajectory_s", "qp_failures", "fallback_steps",
-        "scenario", "plant", "seed", "parameters"}) {
+  for (const char* k : {"lateral_error_mean_m",
+                        "lateral_error_max_m",
+                        "longitudinal_error_mean_m",
+                        "longitudinal_error_max_m",
+                        "manoeuvre",
+                        "speed_error_max_mps",
+                        "max_lateral_accel_mps2",
+                        "max_abs_long_accel_mps2",
+                        "max_jerk_mps3",
+                        "min_gap_m",
+                        "min_gap_margin_m",
+                        "safe_distance_violations",
+                        "time_to_trajectory_s",
+                        "qp_failures",
+                        "fallback_steps",
+                        "scenario",
+                        "plant",
+                        "seed",
+                        "parameters",
+                        "end",
+                        "collisions",
+                        "first_collision_s",
+                        "min_bumper_gap_m",
+                        "min_time_to_collision_s",
+                        "emergency_braking_s",
+                        "min_speed_mps"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   // The wall-clock figures live in timing.json, so that summary.json is deterministic.

@@ -41,6 +41,8 @@ struct SuiteResult {
   std::vector<std::string> plot_dirs;
   /// Runs over SuiteOptions::max_qp_failure_rate, as "name (rate)".
   std::vector<std::string> failed_runs;
+  /// The runs that ended in a collision (failed whatever their QP figures), "name (t = ... s)".
+  std::vector<std::string> collided_runs;
 };
 
 /// Runs the suite; throws std::invalid_argument on a bad scenario or --out folder,
