@@ -14,3 +14,4 @@ vehicles:
     x_m: 40
     y_m: 0
     speed_mps: 9
+    length_m: 0  # the thesis' point vehicle: gaps centre to centre (eq. 3.28, x_P - x_v)

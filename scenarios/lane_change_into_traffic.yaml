@@ -20,5 +20,6 @@ vehicles:
     x_m: 25
     y_m: 3.5
     speed_mps: 10
+    length_m: 0  # the thesis' point vehicle: gaps centre to centre (eq. 3.28, x_P - x_v)
     speed_changes:
       - {t_s: 6, speed_mps: 9, accel_mps2: 0.5}
