@@ -281,7 +281,9 @@ void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
   ov.vehicle_file = kRealisticTruck;
   ov.name_prefix = "realistic_truck/";
   runShipped(opt, ov, "realistic ", false, kScenarios, &SuiteData::realistic, d);
-  runShipped(opt, ScenarioOverrides{}, "traffic ", true, kTrafficScenarios, &SuiteData::traffic, d);
+  ScenarioOverrides traffic;
+  traffic.name_prefix = "traffic/";
+  runShipped(opt, traffic, "traffic ", true, kTrafficScenarios, &SuiteData::traffic, d);
 }
 
 // The largest start offset recovered from.
@@ -612,7 +614,8 @@ void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
   for (const auto& t : d.traffic) {
     const auto& m = t.m;
     md << "| " << t.spec.name << " | " << (m.collisions > 0 ? "**collision**" : "completed")
-       << " | " << m.collisions << " | " << fmt(m.first_collision_s, 2) << " s | "
+       << " | " << m.collisions << " | "
+       << (std::isfinite(m.first_collision_s) ? fmt(m.first_collision_s, 2) + " s" : "—") << " | "
        << fmt(m.min_bumper_gap_m, 2) << " m | " << fmt(m.min_time_to_collision_s, 2) << " s | "
        << m.safe_distance_violations << " | " << fmt(m.emergency_braking_s, 2) << " s | "
        << fmt(m.min_speed_mps, 3) << " m/s | " << m.qp_failures << " | " << m.fallback_steps

@@ -311,14 +311,9 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   int emergency_steps = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   int kr = 0;  // reference clock: k, unless re-timed behind a preceding vehicle
-  bool held_back = false;
   // Once a vehicle has held us back, the reference is re-anchored to our position for the rest
   // of the run (issue 10 item 4); before that, the thesis' timing (k) is kept exactly.
   bool anchored = false;
-  auto alongTrack = [&](const State& zz, int i) {
-    return std::cos(ref.z[i][kPsi]) * (zz[kX] - ref.z[i][kX]) +
-           std::sin(ref.z[i][kPsi]) * (zz[kY] - ref.z[i][kY]);
-  };
   for (int k = 0; k < steps && !monitor.collided(); ++k, ++kr) {
     const double t = k * dt;
     const State z = plant->state();
@@ -332,11 +327,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     triggerCutIns(traffic, t, z, body, ref.s_m[std::min(kr, ref.size() - 1)]);
     updateVehicles(spec, traffic, t, others, predicted);
     // Re-timing uses what the controller sees, not the truth.
-    if (spec.retime_behind_vehicle && anchored) {
-      kr = anchoredSample(ref, z_meas, kr, k);
-    } else if (spec.retime_behind_vehicle && held_back) {
-      while (kr > 0 && alongTrack(z_meas, kr) < -spec.retime_threshold_m) --kr;
-    }
+    if (spec.retime_behind_vehicle && anchored) kr = anchoredSample(ref, z_meas, kr, k);
     mpc::MpcInput in;
     in.z0 = z_meas;
     in.z_ref = std::span<const State>(ref.z).subspan(kr, H + 1);
@@ -344,7 +335,6 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     in.u_prev = u_prev;
     in.vehicles = others;
     const auto& r = controller.step(in);
-    held_back = r.distance_constraint_binding;
     if (nveh > 0 && (r.distance_constraint_binding || r.fallback ||
                      (r.distance_constraint_active &&
                       r.u[kAccel] < ref.u[kr][kAccel] - kHeldBackAccelMarginMps2))) {

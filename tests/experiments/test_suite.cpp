@@ -55,9 +55,15 @@ const Json* findTarget(const Json& targets, const std::string& prefix) {
   return nullptr;
 }
 
-// The runs of the thesis truck (the suite repeats them on the realistic truck, prefixed).
+// The thesis experiments on the thesis truck (the suite repeats them on the realistic truck, and
+// runs the traffic scenarios of issue 10, both prefixed).
 bool thesisTruckRun(const Json& e) {
-  return e["run"].get<std::string>().rfind("realistic_truck/", 0) != 0;
+  const std::string run = e["run"].get<std::string>();
+  return run.rfind("realistic_truck/", 0) != 0 && run.rfind("traffic/", 0) != 0;
+}
+
+bool trafficRun(const Json& e) {
+  return e["run"].get<std::string>().rfind("traffic/", 0) == 0;
 }
 
 void expectHoldsIsTheValueAgainstTheLimit() {
@@ -134,6 +140,28 @@ void expectGlobalTargetsRecomputedFromTheRunSummaries() {
   EXPECT_EQ((*ta)["holds"].get<bool>(), worst_ay <= 2.0);
 }
 
+// Issue 10: the traffic runs' collision target is the sum of their summaries' collisions, a
+// collided run is marked in the report, and its summary says how it ended.
+void expectTrafficTargetsFromTheRunSummaries() {
+  const Json& r = suiteOutput().results;
+  int collisions = 0, runs = 0;
+  for (const auto& e : r["experiments"]) {
+    if (!trafficRun(e)) continue;
+    ++runs;
+    collisions += e["collisions"].get<int>();
+    EXPECT_EQ(e["end"].get<std::string>(),
+              e["collisions"].get<int>() > 0 ? "collision" : "completed")
+        << e["run"];
+    const std::string row = "| " + e["run"].get<std::string>() + " | " +
+                            (e["collisions"].get<int>() > 0 ? "**collision**" : "completed") + " |";
+    EXPECT_NE(suiteOutput().report.find(row), std::string::npos) << row;
+  }
+  EXPECT_EQ(runs, 8) << "four traffic scenarios on two plants";
+  const Json* tc = findTarget(r["targets"], "traffic scenarios: zero collisions");
+  ASSERT_NE(tc, nullptr);
+  EXPECT_EQ((*tc)["value"].get<double>(), collisions);
+}
+
 TEST(SuiteTargets, HoldIsTheValueAgainstTheLimitAndTheValuesAreTheRunsTruth) {
   {
     SCOPED_TRACE("holds = value against limit");
@@ -146,6 +174,10 @@ TEST(SuiteTargets, HoldIsTheValueAgainstTheLimitAndTheValuesAreTheRunsTruth) {
   {
     SCOPED_TRACE("global targets");
     expectGlobalTargetsRecomputedFromTheRunSummaries();
+  }
+  {
+    SCOPED_TRACE("traffic targets");
+    expectTrafficTargetsFromTheRunSummaries();
   }
 }
 

@@ -190,12 +190,18 @@ struct RunSpec {
   /// Other vehicles: the controller predicts them at constant velocity, or (true) is told their
   /// scripted future (perfect V2V).
   bool vehicles_prediction_scripted = false;
-  /// When the safe-distance rule holds us back and we fall more than retime_threshold_m behind
-  /// the time-indexed reference, the reference's clock is moved back to where we are (the
-  /// supervisory layer re-timing the plan, thesis section 6.3 / chapter 8). Off: the thesis'
-  /// fixed timing, whose growing position error fights the distance constraint.
+  /// Re-timing of the reference behind other vehicles (docs/simulator.md): once a vehicle has
+  /// held us back (a distance row binding, a fallback step, or the command more than 0.1 m/s^2
+  /// below the reference's acceleration while a distance row is imposed), the reference clock is
+  /// re-anchored at every later step to the sample nearest to our position along the track
+  /// (backwards and forwards, never past k), so that the reference never asks for more than the
+  /// profile's speed there (no catch-up). A run in which no vehicle held us back keeps the clock
+  /// k. Off: the thesis' fixed timing, whose growing position error fights the distance
+  /// constraint.
   bool retime_behind_vehicle = true;
-  double retime_threshold_m = 0.5;  ///< [m]
+  /// Validated and kept for scenario files that set it; the re-anchoring (nearest sample) no
+  /// longer uses a threshold [m].
+  double retime_threshold_m = 0.5;
   std::vector<ScriptedVehicle> vehicles;
   mpc::MpcSettings controller;
 
@@ -214,8 +220,10 @@ struct TraceRow {
   double longitudinal_error_m = 0.0;  ///< along the reference heading, ahead positive
   double lateral_accel_mps2 = 0.0;    ///< plant's true acceleration across its heading
   double long_accel_mps2 = 0.0;       ///< plant's true acceleration along its heading
-  double gap_m = NAN;                 ///< longitudinal gap to the nearest constraining vehicle
-  double d_safe_m = NAN;              ///< the safe distance that applied to it
+  /// Gap to the constraining vehicle with the least margin, as the controller counts it: bumper
+  /// to bumper with controller.gap_between_bumpers, centre to centre otherwise [m]
+  double gap_m = NAN;
+  double d_safe_m = NAN;  ///< the safe distance that applied to it
   double controller_step_us =
       0.0;            ///< wall time of the whole controller step (not only the QP) [us]
   int qp_status = 0;  ///< qp::QpStatus as int
