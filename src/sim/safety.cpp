@@ -89,6 +89,7 @@ SafetyMonitor::SafetyMonitor(const TruckBody& body, double corridor_half_width,
 
 bool SafetyMonitor::observe(double t, const State& z) noexcept {
   min_speed_mps_ = fmin(min_speed_mps_, z[kVx]);
+  if (vehicles_.empty()) return false;
   const Rect own = truckRect(z, body_);
   const double c = std::cos(z[kPsi]), s = std::sin(z[kPsi]);
   const double v_own = c * (z[kVx] * c - z[kVy] * s) + s * (z[kVx] * s + z[kVy] * c);
