@@ -318,10 +318,11 @@ TEST(RoadVehicle, CutInAppearsAtTheStatedGapInTheClosedLoop) {
   spec.vehicles.push_back(v);
   const RunResult r = run(truck(), ref, spec);
   EXPECT_EQ(r.metrics.collisions, 0);
-  // Measured at the first plant step after the trigger: it pulled away by at most 1 m/s x 10 ms
-  // (plus what our braking for it adds).
+  // Measured at the first plant step h after the trigger: it pulled away by 1 m/s x h, plus what
+  // our braking for it adds within h (at most 1/2 g h^2: no truck brakes harder than 1 g).
+  const double h = spec.bicycle_dt_s;
   EXPECT_GE(r.metrics.min_bumper_gap_m, 15.0 - 1e-9);
-  EXPECT_LE(r.metrics.min_bumper_gap_m, 15.0 + 1.0 * spec.bicycle_dt_s + 1e-6);
+  EXPECT_LE(r.metrics.min_bumper_gap_m, 15.0 + 1.0 * h + 0.5 * 9.81 * h * h + 1e-9);
 
   // From the adjacent lane: triggerCutIn puts its centre gap + length / 2 ahead of our bumper at
   // our speed + the relative speed, and moves it into our lane over duration_s.
