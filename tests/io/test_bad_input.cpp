@@ -346,13 +346,15 @@ TEST(BadArguments, SeedOutOfRangeIsRejected) {
 
 TEST(QpFailures, RunOverTheLimitExitsThree) {
   TempDir dir;
-  // A standing point vehicle 24 m ahead: the hard safe distance (20 m, 0.9 s horizon) is
-  // infeasible at once; the fallback's 1 m/s^2 stops short of it within the 2 s (18 m).
+  // The thesis' hard safe distance (controller.emergency_braking: false) to a standing point
+  // vehicle 24 m ahead: infeasible at once (20 m within a 0.9 s horizon at 10 m/s); the
+  // fallback's 1 m/s^2 stops short of it within the 2 s (18 m).
   const std::string file = dir.write("blocked.yaml", R"(name: blocked
 plants: [bicycle]
 duration_s: 2
 road: {type: straight, length_m: 300}
 speed: {profile: constant, speed_mps: 10}
+controller: {emergency_braking: false}
 vehicles:
   - {name: wall, x_m: 24, y_m: 0, speed_mps: 0, length_m: 0}
 )");
