@@ -13,6 +13,13 @@ road:
 speed:
   profile: constant
   speed_mps: 10
+controller:
+  # GCDC's longitudinal envelope (issue 10): the safe distance d_safe = h v + r of eq. 3.29
+  # without the thesis' 20 m floor (table 5.2's d_min), comfort limits |a| <= 2 m/s^2 (table 5.3);
+  # the safety layer may brake to 4 m/s^2 in an emergency.
+  min_distance_m: 0
+  accel_min_mps2: -2
+  accel_max_mps2: 2
 vehicles:
   - name: cutter
     along: road

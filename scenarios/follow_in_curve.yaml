@@ -19,6 +19,10 @@ speed:
   max_jerk_mps3: 0.5
   min_speed_mps: 2.0
 controller:
+  # GCDC's safe distance h v + r (eq. 3.29, no 20 m floor) and comfort limits |a| <= 2 m/s^2.
+  min_distance_m: 0
+  accel_min_mps2: -2
+  accel_max_mps2: 2
   q_diag: [40, 40, 35, 10, 1, 15]
   qf_diag: [80, 80, 70, 20, 2, 30]
   r_diag: [1, 16]

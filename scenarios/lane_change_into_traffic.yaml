@@ -15,6 +15,9 @@ road:
 speed:
   profile: constant
   speed_mps: 10
+controller:
+  # The thesis' safe distance between positions (eq. 3.28, x_P - x_v), not bumper to bumper.
+  gap_between_bumpers: false
 vehicles:
   - name: target_lane
     x_m: 25

@@ -144,12 +144,8 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
                              std::shared_ptr<const PredictionModel> model)
     : model_(std::move(model)),
       own_half_width_m_(0.5 * params.chassis.width_m),
-      own_front_m_(settings.gap_between_bumpers && params.chassis.length_m > 0.0
-                       ? params.chassis.lf_m + params.chassis.front_overhang_m
-                       : 0.0),
-      own_rear_m_(settings.gap_between_bumpers && params.chassis.length_m > 0.0
-                      ? params.chassis.length_m - own_front_m_
-                      : 0.0),
+      own_front_m_(settings.gap_between_bumpers ? params.chassis.frontBumperM() : 0.0),
+      own_rear_m_(settings.gap_between_bumpers ? params.chassis.rearBumperM() : 0.0),
       settings_(settings) {
   settings_.validate();
   if (!model_) throw std::invalid_argument("mpc prediction model is null");

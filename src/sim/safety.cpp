@@ -45,13 +45,8 @@ bool overlaps(const Rect& a, const Rect& b) noexcept {
 TruckBody truckBody(const vehicle::ChassisParams& c) noexcept {
   TruckBody b;
   b.width_m = c.width_m;
-  if (c.length_m > 0.0) {
-    b.front_m = c.lf_m + c.front_overhang_m;
-    b.rear_m = c.length_m - b.front_m;
-  } else {
-    b.front_m = c.lf_m + kDefaultOverhangM;
-    b.rear_m = c.lr_m + kDefaultOverhangM;
-  }
+  b.front_m = c.frontBumperM();
+  b.rear_m = c.rearBumperM();
   return b;
 }
 

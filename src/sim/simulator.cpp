@@ -182,10 +182,37 @@ void updateVehicles(const RunSpec& spec, const std::vector<ScriptedVehicle>& tra
   }
 }
 
-// Our front bumper ahead of the CoG as the controller's gap counts it (MpcSettings::
-// gap_between_bumpers): l_f + front_overhang_m when the vehicle file gives a length, else 0.
-double controllerFrontM(const vehicle::ChassisParams& c) {
-  return c.length_m > 0.0 ? c.lf_m + c.front_overhang_m : 0.0;
+// Road vehicles in our reference path's coordinates (MpcInput's OtherVehicle::path_s_m,
+// path_d_m, predicted_path_s): the arc length of its centre ahead of the reference point kr, and
+// its offset across the road less the reference point's own offset (the reference follows the
+// same road). In a bend the straight frame of the reference heading would put a vehicle 30 m
+// ahead metres to the side, out of our lane.
+void pathCoordinates(const RunSpec& spec, const std::vector<ScriptedVehicle>& traffic, double t,
+                     const reference::Trajectory& ref, int kr,
+                     std::vector<mpc::OtherVehicle>& others,
+                     std::vector<std::vector<double>>& predicted_s) {
+  const int H = spec.controller.horizon;
+  const double dt = spec.controller.dt_s;
+  auto across = [](const reference::PathPoint& q, double x, double y) {
+    return -std::sin(q.heading_rad) * (x - q.x_m) + std::cos(q.heading_rad) * (y - q.y_m);
+  };
+  for (std::size_t v = 0; v < others.size(); ++v) {
+    const ScriptedVehicle& sv = traffic[v];
+    auto& o = others[v];
+    o.has_path_coordinates = sv.road != nullptr;
+    if (!o.has_path_coordinates) continue;
+    const double s_ref = ref.s_m[kr];
+    const State& zr = ref.z[kr];
+    const double s_own_ref = alongLine(sv, zr[kX], zr[kY], s_ref);
+    const double s_veh = alongLine(sv, o.x_m, o.y_m, progressAt(sv, t).s_m);
+    o.path_s_m = s_veh - s_own_ref;
+    o.path_d_m =
+        across(sv.road->at(s_veh), o.x_m, o.y_m) - across(sv.road->at(s_own_ref), zr[kX], zr[kY]);
+    if (spec.vehicles_prediction_scripted) {
+      for (int i = 0; i <= H; ++i) predicted_s[v][i] = progressAt(sv, t + i * dt).s_m - s_own_ref;
+      o.predicted_path_s = predicted_s[v];
+    }
+  }
 }
 
 // The safe-distance rule at the plant: the vehicle ahead that overlaps laterally (eq. 3.30)
@@ -292,6 +319,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   const int nveh = static_cast<int>(spec.vehicles.size());
   std::vector<mpc::OtherVehicle> others(nveh);
   std::vector<std::vector<Eigen::Vector2d>> predicted(nveh, std::vector<Eigen::Vector2d>(H + 1));
+  std::vector<std::vector<double>> predicted_s(nveh, std::vector<double>(H + 1));
   const double own_half_width = 0.5 * params.chassis.width_m;
 
   // The other vehicles' scripts for this run: stop-and-go expanded once (no allocation per
@@ -302,7 +330,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     v.stop_and_go.clear();
   }
   const detail::TruckBody body = detail::truckBody(params.chassis);
-  const double own_front_m = controllerFrontM(params.chassis);
+  const double own_front_m = cs.gap_between_bumpers ? params.chassis.frontBumperM() : 0.0;
   detail::SafetyMonitor monitor(body, own_half_width + cs.lateral_clearance_m, traffic);
   monitor.observe(0.0, plant->state());
 
@@ -328,6 +356,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     updateVehicles(spec, traffic, t, others, predicted);
     // Re-timing uses what the controller sees, not the truth.
     if (spec.retime_behind_vehicle && anchored) kr = anchoredSample(ref, z_meas, kr, k);
+    pathCoordinates(spec, traffic, t, ref, kr, others, predicted_s);
     mpc::MpcInput in;
     in.z0 = z_meas;
     in.z_ref = std::span<const State>(ref.z).subspan(kr, H + 1);

@@ -136,16 +136,25 @@ void expectBrakeHoldsAtRest(PlantKind kind) {
   State z0 = State::Zero();
   z0[kVx] = 1.0;
   plant->reset(z0);
-  double lat = 0.0, lon = 0.0, v_min = 1.0;
+  double lat = 0.0, lon = 0.0, v_min = 1.0, x_max = 0.0, x_drop = 0.0;
   const Input u(-2.0, 0.0);
   for (int k = 0; k < 100; ++k) {  // 5 s of 50 ms periods
     plant->advance(u, 0.05, lat, lon, [&](double) {
       v_min = std::min(v_min, plant->state()[kVx]);
+      x_max = std::max(x_max, plant->state()[kX]);
+      x_drop = std::max(x_drop, x_max - plant->state()[kX]);  // any backward motion
       return false;
     });
   }
   EXPECT_GE(v_min, 0.0) << toString(kind);
   EXPECT_EQ(plant->state()[kVx], 0.0) << toString(kind);
+  // Stopped from 1 m/s at 2 m/s^2: 0.25 m, and not a millimetre back while held (the bicycle
+  // plant lost 0.05 mm per 10 ms step at rest before the hold kept the position).
+  EXPECT_LT(x_drop, 1e-6) << toString(kind);
+  // The bicycle model realises a exactly; the four-wheel plant's brakes build up over time.
+  if (kind == PlantKind::kBicycle) {
+    EXPECT_NEAR(plant->state()[kX], 0.25, 0.01);
+  }
 }
 
 TEST(PlantBrake, BicycleStopsAtExactlyZeroAndNeverReverses) {

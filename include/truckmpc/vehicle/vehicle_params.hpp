@@ -3,7 +3,8 @@
 
 /// @file
 /// Vehicle parameters: the numbers of thesis table 5.1, table 2.1 and section 2.3.
-/// A plain aggregate; the values live in vehicles/*.yaml and are read by vehicle::loadVehicleFile (vehicle_file.hpp).
+/// A plain aggregate; the values live in vehicles/*.yaml and are read by vehicle::loadVehicleFile
+/// (vehicle_file.hpp).
 
 #include <string>
 #include <vector>
@@ -35,6 +36,16 @@ struct ChassisParams {
 
   /// Wheelbase L = l_f + l_r [m].
   double wheelbase() const { return lf_m + lr_m; }
+  /// Overhang beyond each axle assumed when the file gives no length_m [m].
+  static constexpr double kDefaultOverhangM = 1.0;
+  /// Front bumper ahead of the CoG: l_f + front_overhang_m, or l_f + 1 m without a length [m].
+  double frontBumperM() const {
+    return length_m > 0.0 ? lf_m + front_overhang_m : lf_m + kDefaultOverhangM;
+  }
+  /// Rear bumper behind the CoG: length_m - frontBumperM(), or l_r + 1 m without a length [m].
+  double rearBumperM() const {
+    return length_m > 0.0 ? length_m - frontBumperM() : lr_m + kDefaultOverhangM;
+  }
 };
 
 /// Air drag F_a = 1/2 rho C_D A v_x |v_x| (thesis eq. 2.12), signed with v_x [N].

@@ -24,8 +24,9 @@ class BicyclePlant final : public Plant {
     const double h = dt / n;
     last_u_ = u;
     for (int i = 0; i < n; ++i) {
+      const State before = z_;
       z_ = model_.step(z_, u, h);
-      holdWhenBraking(u);
+      holdWhenBraking(u, before);
       max_lat = std::max(max_lat, std::abs(lateralAccel()));
       max_long = std::max(max_long, std::abs(longAccel()));
       if (observer && observer((i + 1) * h)) return;
@@ -45,8 +46,11 @@ class BicyclePlant final : public Plant {
   // A brake is a friction force against the motion: it stops the truck and holds it at rest,
   // it never drives it backwards. The bicycle model's a is a signed force, so a braking command
   // that would take v_x below zero ends at rest instead (with the brake holding the chassis).
-  void holdWhenBraking(const Input& u) noexcept {
+  // Held at rest already (v_x = 0 at the start of the step): nothing moves, not even by the
+  // part of the step the integrator spent at a negative speed.
+  void holdWhenBraking(const Input& u, const State& before) noexcept {
     if (u[kAccel] <= 0.0 && z_[kVx] <= 0.0) {
+      if (before[kVx] <= 0.0) z_ = before;
       z_[kVx] = 0.0;
       z_[kVy] = 0.0;
       z_[kYawRate] = 0.0;

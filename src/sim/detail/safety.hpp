@@ -35,7 +35,7 @@ struct TruckBody {
 };
 
 /// Overhang of the default footprint beyond each axle when the vehicle file gives no length [m].
-inline constexpr double kDefaultOverhangM = 1.0;
+inline constexpr double kDefaultOverhangM = vehicle::ChassisParams::kDefaultOverhangM;
 
 /// The vehicle file's footprint: front bumper at l_f + front_overhang_m, length length_m; when
 /// the file gives no length_m, l_f + l_r + 2 kDefaultOverhangM with the bumpers kDefaultOverhangM
