@@ -11,6 +11,7 @@
 
 #include "common/detail/file_io.hpp"
 #include "common/detail/yaml_reader.hpp"
+#include "io/detail/traffic_randomization.hpp"
 #include "truckmpc/common/data_path.hpp"
 #include "truckmpc/reference/road.hpp"
 #include "truckmpc/reference/scenarios.hpp"
@@ -401,6 +402,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   } else {
     spec.duration_s = root.number("duration_s", 0.05, 3600.0);
   }
+  if (auto r = root.optionalMap("randomize"))
+    base.randomize = detail::readTrafficRandomization(*r, base);
   root.finish();
   spec.validate();
 

@@ -8,9 +8,11 @@
 /// unknown key, a wrong type or an out-of-range value throws std::invalid_argument naming the
 /// file and the field.
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "truckmpc/io/traffic_randomization.hpp"
 #include "truckmpc/reference/path.hpp"
 #include "truckmpc/reference/trajectory.hpp"
 #include "truckmpc/sim/simulator.hpp"
@@ -30,6 +32,9 @@ struct ScenarioRun {
   std::vector<Eigen::Vector2d> control_points;
   reference::Trajectory trajectory;
   sim::RunSpec spec;  ///< spec.name = scenario[/variant]/plant
+  /// The `randomize` section (truckmpc montecarlo), when the file has one; `spec.vehicles` holds
+  /// only the file's own `vehicles`, the drawn ones are added per run.
+  std::optional<TrafficRandomization> randomize;
 };
 
 /// A scenario file: its runs (variants x plants).
