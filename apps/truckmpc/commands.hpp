@@ -18,19 +18,22 @@ struct Command {
 };
 
 Command addDemoCommand(CLI::App& app);        // demo.cpp
+Command addMonteCarloCommand(CLI::App& app);  // montecarlo.cpp
 Command addQpCommand(CLI::App& app);          // qp.cpp
 Command addReferencesCommand(CLI::App& app);  // references.cpp
 Command addRunCommand(CLI::App& app);         // run.cpp
 Command addSuiteCommand(CLI::App& app);       // suite.cpp
 
 /// The names of the subcommands, in the order of the help text.
-inline constexpr const char* kCommandNames[] = {"run", "suite", "qp", "references", "demo"};
+inline constexpr const char* kCommandNames[] = {"run",        "suite", "qp",
+                                                "references", "demo",  "montecarlo"};
 
 /// Exit codes (README, "Exit codes").
 constexpr int kExitOk = 0;
 constexpr int kExitNotSolved = 1;   ///< qp: the QP was not solved
 constexpr int kExitBadInput = 2;    ///< a bad argument or input file, an I/O error
 constexpr int kExitQpFailures = 3;  ///< run, suite: QP failures/fallbacks over the limit
+constexpr int kExitCollision = 4;   ///< montecarlo: some run collided (outputs are written)
 
 /// Creates `dir` and checks that it is a writable folder, before any work is done; throws
 /// std::invalid_argument naming `option`, the folder and the system's reason.

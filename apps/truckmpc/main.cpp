@@ -1,7 +1,8 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 // The truckmpc command line: parses arguments, calls the library, prints. No control logic here.
 // Exit codes: 0 success, 1 `qp` did not solve, 2 bad input or I/O error (one line on stderr),
-// 3 QP failures or fallbacks over --max-qp-failure-rate (run, suite).
+// 3 QP failures or fallbacks over --max-qp-failure-rate (run, suite), 4 a run collided
+// (montecarlo).
 #include <exception>
 #include <iostream>
 #include <new>
@@ -41,8 +42,9 @@ int main(int argc, char** argv) {
   using namespace truckmpc::app;
   CLI::App app{"truckmpc: model predictive control of an autonomous heavy truck"};
   app.require_subcommand(1);
-  std::vector<Command> commands = {addRunCommand(app), addSuiteCommand(app), addQpCommand(app),
-                                   addReferencesCommand(app), addDemoCommand(app)};
+  std::vector<Command> commands = {addRunCommand(app),  addSuiteCommand(app),
+                                   addQpCommand(app),   addReferencesCommand(app),
+                                   addDemoCommand(app), addMonteCarloCommand(app)};
   const std::string first = argc > 1 ? argv[1] : "";
   if (argc < 2) {
     std::cerr << "truckmpc: error: a command is required; allowed: " << allowedCommands()
