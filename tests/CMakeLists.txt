@@ -40,3 +40,22 @@ string(REPLACE ";" " " TRUCKMPC_CONSUMER_FLAGS "${TRUCKMPC_SANITIZE_FLAGS}")
 add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work "-DEXTRA_FLAGS=${TRUCKMPC_CONSUMER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+
+# The Monte Carlo smoke run of CI (issue 10): 200 runs of the shipped randomized traffic (10 under
+# the sanitizers, which run several times slower); it checks that the command completes and writes
+# consistent files, and prints the collision count.
+if(TRUCKMPC_SANITIZE)
+  set(TRUCKMPC_MONTECARLO_SMOKE_RUNS 10)
+else()
+  set(TRUCKMPC_MONTECARLO_SMOKE_RUNS 200)
+endif()
+# The 0-collision assertion of issue 10's target: switch ON once the controller's traffic safety
+# work lands (then a collision fails the smoke run).
+set(TRUCKMPC_MONTECARLO_REQUIRE_NO_COLLISION OFF)
+add_test(NAME montecarlo_smoke
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:truckmpc_app>
+          -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/randomized_traffic.yaml
+          -DRUNS=${TRUCKMPC_MONTECARLO_SMOKE_RUNS} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/montecarlo_smoke
+          -DREQUIRE_NO_COLLISION=${TRUCKMPC_MONTECARLO_REQUIRE_NO_COLLISION}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo_smoke.cmake)
+set_tests_properties(montecarlo_smoke PROPERTIES TIMEOUT 600)
