@@ -116,13 +116,13 @@ Command addMonteCarloCommand(CLI::App& app) {
       ->required();
   sub->add_option("--runs", a->runs, "number of runs N (indices 0..N-1)")
       ->required()
-      ->check(CLI::Range(1LL, 100000000LL));
+      ->check(CLI::Range(1LL, 1000000LL));
   sub->add_option("--seed", a->seed,
                   "batch seed, an integer in [0, 9223372036854775807] (default: the file's seed)");
   sub->add_option("--jobs", a->jobs, "worker threads (default: the hardware's concurrency)")
       ->check(CLI::Range(1, 1024));
   sub->add_option("--index", a->index, "run only run I of the batch (same row as in the batch)")
-      ->check(CLI::Range(0LL, 100000000LL));
+      ->check(CLI::Range(0LL, 999999LL));
   sub->add_option("--plant", a->plant, "plant: four_wheel or bicycle (default: the file's first)")
       ->check(CLI::IsMember({"four_wheel", "four-wheel", "bicycle"}));
   sub->add_option("--out", a->out,
