@@ -106,7 +106,7 @@ enum class DrawVerdict {
 };
 
 /// Checks a draw against the avoidability rule and the consistency of the scripted vehicles;
-/// `why` receives a short reason when it is rejected.
+/// `why` receives a short reason when it is rejected. Requires run.randomize.
 DrawVerdict checkDraw(const TrafficDraw& draw, const io::ScenarioRun& run,
                       std::string* why = nullptr);
 
