@@ -1,8 +1,8 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 // The truckmpc command line: parses arguments, calls the library, prints. No control logic here.
 // Exit codes: 0 success, 1 `qp` did not solve, 2 bad input or I/O error (one line on stderr),
-// 3 QP failures or fallbacks over --max-qp-failure-rate (run, suite), 4 a run collided
-// (montecarlo).
+// 3 QP failures or fallbacks over --max-qp-failure-rate (run, suite), 4 a run collided (run,
+// suite, montecarlo).
 #include <exception>
 #include <iostream>
 #include <new>
