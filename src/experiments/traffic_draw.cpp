@@ -14,14 +14,13 @@ namespace truckmpc::experiments {
 
 namespace {
 
-// ScriptedVehicle has no length yet: its reference point is its rear and its front (a point, as
-// the thesis' eq. 3.28). When it gains a length with the reference point at the footprint's
-// centre, these two become length / 2 and every gap of the draws stays bumper to bumper.
-double rearBehindReference(const sim::ScriptedVehicle&) {
-  return 0.0;
+// A scripted vehicle's position is the centre of its footprint (length_m x width_m): every gap
+// of the draws is bumper to bumper.
+double rearBehindReference(const sim::ScriptedVehicle& v) {
+  return 0.5 * v.length_m;
 }
-double frontAheadOfReference(const sim::ScriptedVehicle&) {
-  return 0.0;
+double frontAheadOfReference(const sim::ScriptedVehicle& v) {
+  return 0.5 * v.length_m;
 }
 
 // The truck as the rule assumes it: on its time-indexed reference (never ahead of it), linear
@@ -267,6 +266,7 @@ std::vector<sim::ScriptedVehicle> drawnVehicles(const TrafficDraw& d, const io::
   sim::ScriptedVehicle lead;
   lead.name = "lead";
   lead.width_m = r.lead.width_m;
+  lead.length_m = r.lead.length_m;
   lead.x_m = start.x_m + e.front_bumper_m + d.lead_gap_m + rearBehindReference(lead);
   lead.y_m = start.y_m;
   lead.speed_mps = d.lead_speed_mps;
@@ -282,6 +282,7 @@ std::vector<sim::ScriptedVehicle> drawnVehicles(const TrafficDraw& d, const io::
     sim::ScriptedVehicle cut;
     cut.name = "cut_in";
     cut.width_m = r.cut_in.width_m;
+    cut.length_m = r.cut_in.length_m;
     const double x_enter = referenceAt(run.trajectory, c.enter_t_s).x_m + e.front_bumper_m +
                            c.gap_m + rearBehindReference(cut);
     cut.x_m = x_enter - c.speed_mps * c.enter_t_s;

@@ -63,6 +63,7 @@ LeadRandomization readLead(YamlMap& m) {
   l.gap_m = range(m, "gap_m", 0.1, 1000.0, l.gap_m);
   l.speed_mps = range(m, "speed_mps", 0.0, 60.0, l.speed_mps);
   l.width_m = m.number("width_m", 0.5, 4.0, l.width_m);
+  l.length_m = m.number("length_m", 0.0, 30.0, l.length_m);
   m.finish();
   return l;
 }
@@ -94,6 +95,7 @@ CutInRandomization readCutIn(YamlMap& m, const ScenarioRun& base) {
   c.relative_speed_mps = range(m, "relative_speed_mps", -60.0, 60.0, c.relative_speed_mps);
   c.duration_s = range(m, "duration_s", 0.5, 60.0, c.duration_s);
   c.width_m = m.number("width_m", 0.5, 4.0, c.width_m);
+  c.length_m = m.number("length_m", 0.0, 30.0, c.length_m);
   c.lane_offset_m = m.number("lane_offset_m", -20.0, 20.0, c.lane_offset_m);
   // It must start outside the band in which the safe-distance rule applies (eq. 3.30).
   const double band = 0.5 * c.width_m + 0.5 * base.vehicle.chassis.width_m +

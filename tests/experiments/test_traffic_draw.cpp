@@ -241,7 +241,9 @@ TEST(DrawnVehicles, CutInEntersOurLaneAtTheDrawnGap) {
     const TrafficDraw d = drawTraffic(run, 3, i);
     const auto v = drawnVehicles(d, run);
     ASSERT_EQ(v.size(), d.cut_in.present ? 2u : 1u);
-    EXPECT_DOUBLE_EQ(v[0].x_m, d.lead_gap_m);  // the thesis truck's CoG starts at 0
+    // The thesis truck's front bumper is its CoG (no length), at 0; the lead's centre is half
+    // its 4.5 m length ahead of its rear.
+    EXPECT_DOUBLE_EQ(v[0].x_m, d.lead_gap_m + 2.25);
     EXPECT_EQ(v[0].speed_mps, d.lead_speed_mps);
     if (!d.cut_in.present) continue;
     ++checked;
@@ -251,7 +253,7 @@ TEST(DrawnVehicles, CutInEntersOurLaneAtTheDrawnGap) {
     // position (20 m/s from 0) and the drawn speed.
     const sim::VehiclePose p = sim::poseAt(v[1], c.enter_t_s);
     EXPECT_NEAR(p.y_m, 3.05, 1e-9);
-    EXPECT_NEAR(p.x_m - 20.0 * c.enter_t_s, c.gap_m, 1e-6);
+    EXPECT_NEAR(p.x_m - 2.25 - 20.0 * c.enter_t_s, c.gap_m, 1e-6);
     EXPECT_NEAR(sim::poseAt(v[1], c.t_s + c.duration_s + 1.0).y_m, 0.0, 1e-12);
     EXPECT_NEAR(c.speed_mps, 20.0 + c.relative_speed_mps, 1e-12);
   }

@@ -52,6 +52,7 @@ TEST(Randomize, ShippedFileIsReadAsWritten) {
   EXPECT_EQ(r.cut_in.probability, 0.3);
   EXPECT_EQ(r.cut_in.relative_speed_mps.lo, -3.0);
   EXPECT_EQ(r.cut_in.settling_s, 5.0);
+  EXPECT_EQ(r.lead.length_m, 4.5);               // default: a car
   EXPECT_TRUE(f.runs[0].spec.vehicles.empty());  // drawn per run, not here
 }
 
@@ -82,6 +83,7 @@ TEST(Randomize, BadFieldsNameTheFileAndTheDottedField) {
       {"  lead: {speed_mps: [5, 70]}\n",
        "field 'randomize.lead.speed_mps[1]' = 70 is out of range"},
       {"  lead: {gapp_m: [5, 7]}\n", "unknown field 'randomize.lead.gapp_m'"},
+      {"  lead: {length_m: 40}\n", "field 'randomize.lead.length_m' = 40 is out of range"},
       {"  avoidable: true\n  lead: {}\n", "unknown field 'randomize.avoidable'"},
       {"  max_attempts: 0\n  lead: {}\n", "field 'randomize.max_attempts' = 0 is out of range"},
       {"  brake: {count: [0, 2]}\n", "field 'randomize.lead' is missing"},

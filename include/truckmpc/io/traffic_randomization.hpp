@@ -27,6 +27,7 @@ struct LeadRandomization {
   Range gap_m{25.0, 60.0};     ///< initial gap, our front bumper to its rear [m]
   Range speed_mps{5.0, 20.0};  ///< initial (and cruise) speed [m/s]
   double width_m = 2.55;       ///< W_P [m]
+  double length_m = 4.5;       ///< bumper to bumper [m]
 };
 
 /// The lead's braking events (each optionally followed by a return to its initial speed).
@@ -56,6 +57,7 @@ struct CutInRandomization {
   Range duration_s{3.0, 6.0};  ///< duration of its lane change [s]
   double lane_offset_m = 3.5;  ///< its lane's offset from ours, positive to the left [m]
   double width_m = 2.55;       ///< W_P [m]
+  double length_m = 4.5;       ///< bumper to bumper [m]
   /// Safe-distance violations within this time after it enters our lane are counted as caused
   /// by the cut-in [s].
   double settling_s = 5.0;
