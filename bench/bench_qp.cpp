@@ -18,6 +18,9 @@
 // allocation), then times the solve alone with a steady clock (manual time: the pause and resume
 // of the benchmark timer read the process CPU clock, a system call that would be counted too).
 // The reported time is the mean over the solves of a repetition; medians are over repetitions.
+// Traffic: the controller's own QPs of the follow-a-slower-vehicle scenario (n = 43, m = 362,
+// tests/data/traffic_qps/), cold, and the second step of each consecutive pair warm-started from
+// the first one's working set; counters: active-set additions, removals and the final size.
 // Run with --benchmark_repetitions=10 --benchmark_report_aggregates_only=true.
 #include <benchmark/benchmark.h>
 
@@ -25,9 +28,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "truckmpc/qp/qp_solver.hpp"
+#include "truckmpc/qp/qps_file.hpp"
 
 namespace {
 
@@ -320,12 +325,92 @@ void BM_ColdLti(benchmark::State& state) {
   runSequence(state, true, 0, coldSolve);
 }
 
+// The traffic QPs, in pairs of consecutive control steps (see tests/data/traffic_qps/README.md).
+std::vector<QpProblem> trafficProblems() {
+  std::vector<QpProblem> out;
+  for (const char* step : {"0400", "0401", "0500", "0501", "0950", "0951", "1100", "1101"}) {
+    const std::string path =
+        std::string(TRUCKMPC_SOURCE_DIR) + "/tests/data/traffic_qps/step_" + step + ".QPS";
+    out.push_back(truckmpc::qp::readQpsFile(path).problem);
+  }
+  return out;
+}
+
+// Solves problem k of `problems` (cycling) with solve(solver, k), timing the solve alone; the
+// counters are per solve. For a cold solve without equalities and proximal iterations, the
+// additions and removals follow from the iterations and the final working-set size.
+template <class Solve>
+void runTraffic(benchmark::State& state, const std::vector<QpProblem>& problems,
+                const std::vector<std::size_t>& which, Solve solve) {
+  const QpProblem& p0 = problems[0];
+  QpSolver solver(p0.numVariables(), p0.numEqualities(), p0.numInequalities());
+  QpProblem current = p0;
+  std::size_t k = 0;
+  double iterations = 0, active = 0, solves = 0;
+  for (auto _ : state) {
+    const std::size_t i = which[k];
+    const WorkingSet* warm = solve.prepare(solver, problems, i);
+    load(current, problems[i]);
+    const auto t0 = Clock::now();
+    const QpResult& r = warm != nullptr ? solver.solve(current, *warm) : solver.solve(current);
+    benchmark::DoNotOptimize(r.x.data());
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
+    if (r.status != QpStatus::kSolved) state.SkipWithError(toString(r.status));
+    iterations += r.iterations;
+    active += r.working_set.size();
+    ++solves;
+    k = k + 1 < which.size() ? k + 1 : 0;
+  }
+  state.counters["n"] = p0.numVariables();
+  state.counters["m"] = p0.numInequalities();
+  state.counters["qp_iterations"] = iterations / std::max(1.0, solves);
+  state.counters["active"] = active / std::max(1.0, solves);
+  if (solve.kCold) {
+    state.counters["additions"] = 0.5 * (iterations + active) / std::max(1.0, solves);
+    state.counters["removals"] = 0.5 * (iterations - active) / std::max(1.0, solves);
+  }
+}
+
+struct ColdTraffic {
+  static constexpr bool kCold = true;
+  const WorkingSet* prepare(QpSolver&, const std::vector<QpProblem>&, std::size_t) {
+    return nullptr;
+  }
+};
+
+// Solves the first step of the pair (untimed) and returns its working set for the second.
+struct WarmTraffic {
+  static constexpr bool kCold = false;
+  WorkingSet previous;
+  const WorkingSet* prepare(QpSolver& solver, const std::vector<QpProblem>& problems,
+                            std::size_t i) {
+    previous = solver.solve(problems[i - 1]).working_set;
+    return &previous;
+  }
+};
+
+void BM_ColdTraffic(benchmark::State& state) {
+  const std::vector<QpProblem> problems = trafficProblems();
+  std::vector<std::size_t> all(problems.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  runTraffic(state, problems, all, ColdTraffic{});
+}
+
+void BM_WarmTraffic(benchmark::State& state) {
+  const std::vector<QpProblem> problems = trafficProblems();
+  std::vector<std::size_t> second;
+  for (std::size_t i = 1; i < problems.size(); i += 2) second.push_back(i);
+  runTraffic(state, problems, second, WarmTraffic{});
+}
+
 #define HORIZONS ->Arg(5)->Arg(10)->Arg(18)->Arg(25)->Arg(30)->Arg(40)->Arg(50)
 BENCHMARK(BM_Cold) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
 BENCHMARK(BM_Warm) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
 BENCHMARK(BM_SameHessian) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
 BENCHMARK(BM_SameHessianChecked) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
 BENCHMARK(BM_ColdLti) HORIZONS->Unit(benchmark::kMicrosecond)->UseManualTime();
+BENCHMARK(BM_ColdTraffic)->Unit(benchmark::kMicrosecond)->UseManualTime();
+BENCHMARK(BM_WarmTraffic)->Unit(benchmark::kMicrosecond)->UseManualTime();
 
 }  // namespace
 
