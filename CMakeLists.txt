@@ -92,8 +92,15 @@ endforeach()
 # The QP solver reads neither errno nor the floating-point exception flags: without them, sqrt
 # and the branch-free selects of its scans vectorise (results are unchanged: no reassociation).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/qp/qp_solver.cpp PROPERTIES
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/qp/qp_solver.cpp
+    ${PROJECT_SOURCE_DIR}/src/qp/detail/qp_kernels.cpp PROPERTIES
     COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+endif()
+# The QP kernels use GCC/Clang vector extensions where the compiler has them; this forces their
+# portable scalar path (what a compiler without them builds), e.g. to compare the two.
+option(TRUCKMPC_QP_SCALAR_KERNELS "Build the QP solver's kernels without vector extensions" OFF)
+if(TRUCKMPC_QP_SCALAR_KERNELS)
+  target_compile_definitions(truckmpc_qp PRIVATE TRUCKMPC_QP_SCALAR_KERNELS)
 endif()
 # The whole library, as users link it.
 add_library(truckmpc INTERFACE)

@@ -5,16 +5,40 @@
 // sequence of Givens rotations on J and R. See docs/qp_solver.md.
 #include "truckmpc/qp/qp_solver.hpp"
 
+#include "qp/detail/qp_kernels.hpp"
+#include "qp/detail/qp_workspace.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 namespace truckmpc::qp {
+
+using detail::choleskyKernel;
+using detail::gemvBlockSparse;
+using detail::gemvColumnMajor;
+using detail::gemvSparseX;
+using detail::gemvTransposed;
+using detail::gemvTransposedRuns;
+using detail::inverseRootsOrZero;
+using detail::inverseTransposeKernel;
+using detail::kRowBlock;
+using detail::numColumnGroups;
+using detail::numRowBlocks;
+using detail::rankOneUpdate;
+using detail::rawViolation;
+using detail::relativeViolation;
+using detail::rotatePair;
+using detail::scaledBounds;
+using detail::sumSquaresOfRows;
+using detail::upperSolve;
+using detail::violationScores;
 
 namespace {
 
@@ -76,491 +100,6 @@ bool noNaN(const Eigen::VectorXd& v) noexcept {
   int nan = 0;
   for (Eigen::Index i = 0; i < v.size(); ++i) nan |= static_cast<int>(v[i] != v[i]);
   return nan == 0;
-}
-
-// The hot loops are compiled twice, for AVX2 and for the baseline ISA, and dispatched at load
-// time (GCC function multi-versioning): faster on current CPUs without -march flags that would
-// tie the binary to the build machine.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-#define TRUCKMPC_QP_MULTIVERSION __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define TRUCKMPC_QP_MULTIVERSION
-#endif
-
-// y = A x for a column-major rows x cols matrix, four columns per sweep.
-TRUCKMPC_QP_MULTIVERSION
-void gemvColumnMajor(const double* a, int rows, int cols, const double* x,
-                     double* __restrict y) noexcept {
-  for (int i = 0; i < rows; ++i) y[i] = 0.0;
-  const auto ld = static_cast<std::ptrdiff_t>(rows);
-  int j = 0;
-  for (; j + 4 <= cols; j += 4) {
-    const double* __restrict c0 = a + j * ld;
-    const double* __restrict c1 = c0 + ld;
-    const double* __restrict c2 = c1 + ld;
-    const double* __restrict c3 = c2 + ld;
-    const double x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], x3 = x[j + 3];
-    for (int i = 0; i < rows; ++i) y[i] += (c0[i] * x0 + c1[i] * x1) + (c2[i] * x2 + c3[i] * x3);
-  }
-  for (; j < cols; ++j) {
-    const double* __restrict c0 = a + j * ld;
-    const double x0 = x[j];
-    for (int i = 0; i < rows; ++i) y[i] += c0[i] * x0;
-  }
-}
-
-// y = A x for a column-major rows x cols matrix (leading dimension rows), skipping the columns
-// whose x entry is zero (the Householder vectors of bound constraints are mostly zeros).
-TRUCKMPC_QP_MULTIVERSION
-void gemvSparseX(const double* a, int rows, int cols, const double* x,
-                 double* __restrict y) noexcept {
-  for (int i = 0; i < rows; ++i) y[i] = 0.0;
-  const auto ld = static_cast<std::ptrdiff_t>(rows);
-  for (int j = 0; j < cols; ++j) {
-    const double xj = x[j];
-    if (xj == 0.0) continue;
-    const double* __restrict c = a + j * ld;
-    for (int i = 0; i < rows; ++i) y[i] += c[i] * xj;
-  }
-}
-
-// y = A' x for a column-major matrix with leading dimension ld, when x is nonzero only on the
-// index runs [start[r], start[r] + len[r]): one short dot product per run and column (the rows
-// of condensed MPC problems are sparse: an input-rate row has two nonzeros).
-TRUCKMPC_QP_MULTIVERSION
-void gemvTransposedRuns(const double* a, int ld, int cols, const double* __restrict x,
-                        const int* start, const int* len, int runs, double* __restrict y) noexcept {
-  for (int j = 0; j < cols; ++j) {
-    const double* __restrict c = a + static_cast<std::ptrdiff_t>(j) * ld;
-    double s = 0.0;
-    for (int r = 0; r < runs; ++r) {
-      const int b = start[r], e = b + len[r];
-      for (int i = b; i < e; ++i) s += c[i] * x[i];
-    }
-    y[j] = s;
-  }
-}
-
-// A(:, c) -= v[c] w for the columns c of a column-major rows x cols matrix with v[c] != 0.
-TRUCKMPC_QP_MULTIVERSION
-void rankOneUpdate(double* a, int rows, int cols, const double* v,
-                   const double* __restrict w) noexcept {
-  const auto ld = static_cast<std::ptrdiff_t>(rows);
-  for (int c = 0; c < cols; ++c) {
-    const double vc = v[c];
-    if (vc == 0.0) continue;
-    double* __restrict col = a + c * ld;
-    for (int k = 0; k < rows; ++k) col[k] -= vc * w[k];
-  }
-}
-
-// Four doubles, for the register-blocked kernels (GCC/Clang vector extension). Vec4u is the
-// same type with the alignment of a double, so that any double* can be read and written through
-// it. Loads and stores are macros: a function returning a 32-byte vector would draw -Wpsabi in
-// the baseline clone.
-typedef double Vec4 __attribute__((vector_size(32)));
-typedef double Vec4u __attribute__((vector_size(32), aligned(8)));
-#define TRUCKMPC_LOAD4(p) (*reinterpret_cast<const Vec4u*>(p))
-#define TRUCKMPC_STORE4(p, v) (*reinterpret_cast<Vec4u*>(p) = (v))
-#define TRUCKMPC_SPLAT4(a) (Vec4{(a), (a), (a), (a)})
-
-// Always inlined: not inlined (at -O0), a call from the AVX2 clone would pass v in a register
-// to this baseline-ISA function, which reads it from memory (the -Wpsabi change): garbage.
-__attribute__((always_inline)) inline double sum4(Vec4 v) noexcept {
-  return (v[0] + v[1]) + (v[2] + v[3]);
-}
-
-// y = A' x for a column-major rows x cols matrix: one dot product per column, two columns at a
-// time, each summed in four-lane partial sums (a plain loop would be a serial chain of adds).
-TRUCKMPC_QP_MULTIVERSION
-void gemvTransposed(const double* a, int rows, int cols, const double* __restrict x,
-                    double* __restrict y) noexcept {
-  const auto ld = static_cast<std::ptrdiff_t>(rows);
-  const int rows4 = rows & ~3;
-  int j = 0;
-  for (; j + 2 <= cols; j += 2) {
-    const double* __restrict c0 = a + j * ld;
-    const double* __restrict c1 = c0 + ld;
-    Vec4 s0 = TRUCKMPC_SPLAT4(0.0), s1 = s0;
-    for (int i = 0; i < rows4; i += 4) {
-      const Vec4 xv = TRUCKMPC_LOAD4(x + i);
-      s0 += TRUCKMPC_LOAD4(c0 + i) * xv;
-      s1 += TRUCKMPC_LOAD4(c1 + i) * xv;
-    }
-    double t0 = sum4(s0), t1 = sum4(s1);
-    for (int i = rows4; i < rows; ++i) {
-      t0 += c0[i] * x[i];
-      t1 += c1[i] * x[i];
-    }
-    y[j] = t0;
-    y[j + 1] = t1;
-  }
-  for (; j < cols; ++j) {
-    const double* __restrict c0 = a + j * ld;
-    Vec4 s0 = TRUCKMPC_SPLAT4(0.0);
-    for (int i = 0; i < rows4; i += 4) s0 += TRUCKMPC_LOAD4(c0 + i) * TRUCKMPC_LOAD4(x + i);
-    double t0 = sum4(s0);
-    for (int i = rows4; i < rows; ++i) t0 += c0[i] * x[i];
-    y[j] = t0;
-  }
-}
-
-// out[0..len) = sum_{k in [k0, k1)} coef[k] * base[k * ld + r + (0..len)], for len = 16 or 4 held
-// in registers (two independent accumulator chains, even and odd k, hide the latency of the
-// multiply-adds) or 1. The core of the Cholesky and inverse kernels; always inlined into them.
-template <int kLen>
-__attribute__((always_inline)) inline void combineColumns(const double* base, std::ptrdiff_t ld,
-                                                          const double* coef, int k0, int k1, int r,
-                                                          double* out) noexcept {
-  if constexpr (kLen == 1) {
-    double sum = 0.0;
-    for (int k = k0; k < k1; ++k) sum += coef[k] * base[k * ld + r];
-    out[0] = sum;
-  } else {
-    constexpr int kVecs = kLen / 4;
-    Vec4 even[kVecs], odd[kVecs];
-    for (int v = 0; v < kVecs; ++v) even[v] = odd[v] = TRUCKMPC_SPLAT4(0.0);
-    int k = k0;
-    for (; k + 2 <= k1; k += 2) {
-      const double* c0 = base + k * ld + r;
-      const double* c1 = c0 + ld;
-      const Vec4 a = TRUCKMPC_SPLAT4(coef[k]), b = TRUCKMPC_SPLAT4(coef[k + 1]);
-      for (int v = 0; v < kVecs; ++v) {
-        even[v] += a * TRUCKMPC_LOAD4(c0 + 4 * v);
-        odd[v] += b * TRUCKMPC_LOAD4(c1 + 4 * v);
-      }
-    }
-    if (k < k1) {
-      const double* c0 = base + k * ld + r;
-      const Vec4 a = TRUCKMPC_SPLAT4(coef[k]);
-      for (int v = 0; v < kVecs; ++v) even[v] += a * TRUCKMPC_LOAD4(c0 + 4 * v);
-    }
-    for (int v = 0; v < kVecs; ++v) TRUCKMPC_STORE4(out + 4 * v, even[v] + odd[v]);
-  }
-}
-
-// score[i] = how far v[i] * scale[i] lies outside [lo[i], hi[i]] when it lies beyond the
-// tolerance-shifted bounds lo_t[i], hi_t[i] and the constraint is inactive (inactive[i] = 1), else
-// 0; returns the largest score. Branch-free selects, so that the loop vectorises.
-TRUCKMPC_QP_MULTIVERSION
-double violationScores(const double* __restrict v, const double* __restrict scale,
-                       const double* __restrict lo, const double* __restrict hi,
-                       const double* __restrict lo_t, const double* __restrict hi_t,
-                       const double* __restrict inactive, int len,
-                       double* __restrict score) noexcept {
-  for (int i = 0; i < len; ++i) {
-    const double vi = v[i] * scale[i];
-    const double dlo = lo[i] - vi, dhi = vi - hi[i];  // computed unconditionally: plain selects
-    const double below = vi < lo_t[i] ? dlo : 0.0;
-    const double above = vi > hi_t[i] ? dhi : 0.0;
-    const double worst = below > above ? below : above;
-    score[i] = inactive[i] > 0.0 ? worst : 0.0;
-  }
-  Vec4 best4 = TRUCKMPC_SPLAT4(0.0);
-  int i = 0;
-  for (; i + 4 <= len; i += 4) {
-    const Vec4 s4 = TRUCKMPC_LOAD4(score + i);
-    best4 = s4 > best4 ? s4 : best4;
-  }
-  double best = std::max(std::max(best4[0], best4[1]), std::max(best4[2], best4[3]));
-  for (; i < len; ++i) best = std::max(best, score[i]);
-  return best;
-}
-
-// The largest violation of lo[i] <= v[i] * scale[i] <= hi[i], active or not, not divided by the
-// bound (0 if none): an upper bound of the relative violation. In explicit vectors, as GCC does
-// not vectorise a ?: max reduction without -ffinite-math-only.
-TRUCKMPC_QP_MULTIVERSION
-double rawViolation(const double* __restrict v, const double* __restrict scale,
-                    const double* __restrict lo, const double* __restrict hi, int len) noexcept {
-  Vec4 raw4 = TRUCKMPC_SPLAT4(0.0);
-  int i = 0;
-  for (; i + 4 <= len; i += 4) {
-    const Vec4 v4 = TRUCKMPC_LOAD4(v + i) * TRUCKMPC_LOAD4(scale + i);
-    const Vec4 dlo = TRUCKMPC_LOAD4(lo + i) - v4, dhi = v4 - TRUCKMPC_LOAD4(hi + i);
-    const Vec4 d4 = dlo > dhi ? dlo : dhi;
-    raw4 = d4 > raw4 ? d4 : raw4;
-  }
-  double any = std::max(std::max(raw4[0], raw4[1]), std::max(raw4[2], raw4[3]));
-  for (; i < len; ++i) {
-    const double vi = v[i] * scale[i];
-    any = std::max({any, lo[i] - vi, vi - hi[i]});
-  }
-  return any;
-}
-
-// The largest violation of lo[i] <= v[i] * scale[i] <= hi[i], each divided by max(1, |bound|)
-// (0 when none is violated; infinite bounds are no constraint). Branch-free, so that it
-// vectorises: the quotient is computed unconditionally and selected only for a violation.
-TRUCKMPC_QP_MULTIVERSION
-double relativeViolation(const double* __restrict v, const double* __restrict scale,
-                         const double* __restrict lo, const double* __restrict hi, int len,
-                         double* __restrict scratch) noexcept {
-  for (int i = 0; i < len; ++i) {
-    const double vi = v[i] * scale[i];
-    const double below = lo[i] - vi, above = vi - hi[i];
-    const bool low_side = below > above;
-    const double worst = low_side ? below : above;
-    const double bound = std::abs(low_side ? lo[i] : hi[i]);
-    const double q = worst / (bound > 1.0 ? bound : 1.0);
-    scratch[i] = worst > 0.0 ? q : 0.0;
-  }
-  Vec4 best4 = TRUCKMPC_SPLAT4(0.0);
-  int i = 0;
-  for (; i + 4 <= len; i += 4) {
-    const Vec4 s4 = TRUCKMPC_LOAD4(scratch + i);
-    best4 = s4 > best4 ? s4 : best4;
-  }
-  double best = std::max(std::max(best4[0], best4[1]), std::max(best4[2], best4[3]));
-  for (; i < len; ++i) best = std::max(best, scratch[i]);
-  return best;
-}
-
-// lo, hi = l * scale, u * scale (+-inf where |bound| >= big or the row is zero), and the same
-// widened by tol * max(1, |bound|) (the violation thresholds). Returns true when some l > u, l =
-// +inf, u = -inf, or a zero row's bounds exclude 0 (infeasible). Branch-free, so that it
-// vectorises.
-TRUCKMPC_QP_MULTIVERSION
-bool scaledBounds(const double* __restrict l, const double* __restrict u,
-                  const double* __restrict scale, int len, double big, double tol,
-                  double* __restrict lo, double* __restrict hi, double* __restrict lo_t,
-                  double* __restrict hi_t) noexcept {
-  int bad = 0;
-  for (int i = 0; i < len; ++i) {
-    const double li = l[i], ui = u[i], s = scale[i];
-    const bool zero_row = s == 0.0;
-    const bool has_lo = li > -big, has_hi = ui < big;
-    bad |= static_cast<int>(li > ui);
-    bad |= static_cast<int>(li == kInf) | static_cast<int>(ui == -kInf);  // x >= +inf, x <= -inf
-    bad |= static_cast<int>(zero_row & ((has_lo & (li > tol)) | (has_hi & (ui < -tol))));
-    const double ls = li * s, us = ui * s;  // computed unconditionally: plain selects
-    const double lo_i = has_lo & !zero_row ? ls : -kInf;
-    const double hi_i = has_hi & !zero_row ? us : kInf;
-    const double alo = std::abs(lo_i), ahi = std::abs(hi_i);
-    lo[i] = lo_i;
-    hi[i] = hi_i;
-    lo_t[i] = lo_i - tol * (alo > 1.0 ? alo : 1.0);
-    hi_t[i] = hi_i + tol * (ahi > 1.0 ? ahi : 1.0);
-  }
-  return bad != 0;
-}
-
-// H + shift I = L L' (left-looking Cholesky, lower triangle of h read); false when a pivot is
-// <= pivot_floor. Column j is h(j.., j) minus the combination of the earlier columns of L with
-// the coefficients L(j, k) (gathered into coef), 16 rows at a time in registers.
-TRUCKMPC_QP_MULTIVERSION
-bool choleskyKernel(const double* h, int n, double shift, double pivot_floor,
-                    double* __restrict coef, double* l) noexcept {
-  const auto ld = static_cast<std::ptrdiff_t>(n);
-  double acc[16];
-  for (int j = 0; j < n; ++j) {
-    double* __restrict lj = l + j * ld;
-    const double* hj = h + j * ld;
-    for (int k = 0; k < j; ++k) coef[k] = l[k * ld + j];
-    int i = j;
-    auto subtract = [&](int len) {
-      for (int t = 0; t < len; ++t) lj[i + t] = hj[i + t] - acc[t];
-      i += len;
-    };
-    for (; i + 16 <= n;) {
-      combineColumns<16>(l, ld, coef, 0, j, i, acc);
-      subtract(16);
-    }
-    for (; i + 4 <= n;) {
-      combineColumns<4>(l, ld, coef, 0, j, i, acc);
-      subtract(4);
-    }
-    for (; i < n;) {
-      combineColumns<1>(l, ld, coef, 0, j, i, acc);
-      subtract(1);
-    }
-    const double pivot = lj[j] + shift;
-    if (!(pivot > pivot_floor)) return false;
-    const double root = std::sqrt(pivot);
-    lj[j] = root;
-    const double inv = 1.0 / root;
-    for (int r = j + 1; r < n; ++r) lj[r] *= inv;
-  }
-  return true;
-}
-
-// j0 = L^{-T} (upper triangular; its strictly lower triangle is zero on entry and stays so).
-// Column i of j0 is row i of Y = L^{-1}: from L Y = I, y_i = (e_i - sum_{k<i} L(i,k) y_k) / L(i,i),
-// a combination of the earlier columns of j0 with the coefficients L(i, k) (column k is zero
-// below row k, so rows >= r need only k >= r).
-TRUCKMPC_QP_MULTIVERSION
-void inverseTransposeKernel(const double* l, int n, double* __restrict coef,
-                            double* __restrict j0) noexcept {
-  const auto ld = static_cast<std::ptrdiff_t>(n);
-  double acc[16];
-  for (int i = 0; i < n; ++i) {
-    double* __restrict ci = j0 + i * ld;
-    for (int k = 0; k < i; ++k) coef[k] = l[k * ld + i];
-    const double inv = 1.0 / l[i * ld + i];
-    int r = 0;
-    auto scale = [&](int len) {
-      for (int t = 0; t < len; ++t) ci[r + t] = -inv * acc[t];
-      r += len;
-    };
-    for (; r + 16 <= i;) {
-      combineColumns<16>(j0, ld, coef, r, i, r, acc);
-      scale(16);
-    }
-    for (; r + 4 <= i;) {
-      combineColumns<4>(j0, ld, coef, r, i, r, acc);
-      scale(4);
-    }
-    for (; r < i;) {
-      combineColumns<1>(j0, ld, coef, r, i, r, acc);
-      scale(1);
-    }
-    ci[i] = inv;
-    for (int q = i + 1; q < n; ++q) ci[q] = 0.0;
-  }
-}
-
-// The sparsity pattern of C at the granularity of blocks of kRowBlock rows by groups of four
-// columns: the rows of a condensed MPC problem that belong to early time steps do not depend on
-// the late inputs, so many blocks are zero and the violation scan C x skips them.
-constexpr int kRowBlock = 16;
-
-int numRowBlocks(int rows) {
-  return (rows + kRowBlock - 1) / kRowBlock;
-}
-int numColumnGroups(int cols) {
-  return (cols + 3) / 4;
-}
-
-// out[i] = sum_j a(i, j)^2 for a column-major rows x cols matrix, four columns per sweep; when
-// pattern is not null, pattern[g * blocks + b] = 1 if the block b of the column group g has a
-// nonzero entry (or a NaN), else 0.
-TRUCKMPC_QP_MULTIVERSION
-void sumSquaresOfRows(const double* a, int rows, int cols, double* __restrict out,
-                      std::uint8_t* __restrict pattern) noexcept {
-  for (int i = 0; i < rows; ++i) out[i] = 0.0;
-  const auto ld = static_cast<std::ptrdiff_t>(rows);
-  const int blocks = numRowBlocks(rows);
-  for (int g = 0; g < numColumnGroups(cols); ++g) {
-    const int j = 4 * g, width = std::min(4, cols - j);
-    const double* c0 = a + j * ld;
-    for (int b = 0; b < blocks; ++b) {
-      const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
-      // Whether the block has a nonzero entry, from the entries themselves: a square can
-      // underflow to 0 (|a| < 1.5e-162) although a * x does not.
-      bool nonzero = false;
-      if (width == 4 && i1 - i0 == kRowBlock) {
-        using Mask4 = decltype(Vec4{} != Vec4{});
-        const Vec4 zero = TRUCKMPC_SPLAT4(0.0);
-        Mask4 any = zero != zero;
-        for (int i = i0; i < i1; i += 4) {
-          const Vec4 a0 = TRUCKMPC_LOAD4(c0 + i), a1 = TRUCKMPC_LOAD4(c0 + ld + i),
-                     a2 = TRUCKMPC_LOAD4(c0 + 2 * ld + i), a3 = TRUCKMPC_LOAD4(c0 + 3 * ld + i);
-          const Vec4 sq = (a0 * a0 + a1 * a1) + (a2 * a2 + a3 * a3);
-          TRUCKMPC_STORE4(out + i, TRUCKMPC_LOAD4(out + i) + sq);
-          any |= (a0 != zero) | (a1 != zero) | (a2 != zero) | (a3 != zero);
-        }
-        nonzero = (any[0] | any[1] | any[2] | any[3]) != 0;
-      } else {
-        for (int i = i0; i < i1; ++i) {
-          double sq = 0.0;
-          for (int c = 0; c < width; ++c) {
-            const double v = c0[c * ld + i];
-            sq += v * v;
-            nonzero = nonzero || v != 0.0;
-          }
-          out[i] += sq;
-        }
-      }
-      if (pattern != nullptr) pattern[g * blocks + b] = nonzero ? 1 : 0;
-    }
-  }
-}
-
-// y = A x for a column-major rows x cols matrix with the block pattern of sumSquaresOfRows: the
-// zero blocks are skipped.
-TRUCKMPC_QP_MULTIVERSION
-void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* __restrict pattern,
-                     const double* __restrict x, double* __restrict y) noexcept {
-  for (int i = 0; i < rows; ++i) y[i] = 0.0;
-  const auto ld = static_cast<std::ptrdiff_t>(rows);
-  const int blocks = numRowBlocks(rows);
-  for (int g = 0; g < numColumnGroups(cols); ++g) {
-    const int j = 4 * g, width = std::min(4, cols - j);
-    const double* c0 = a + j * ld;
-    const std::uint8_t* flags = pattern + g * blocks;
-    if (width == 4) {
-      const Vec4 x0 = TRUCKMPC_SPLAT4(x[j]), x1 = TRUCKMPC_SPLAT4(x[j + 1]),
-                 x2 = TRUCKMPC_SPLAT4(x[j + 2]), x3 = TRUCKMPC_SPLAT4(x[j + 3]);
-      for (int b = 0; b < blocks; ++b) {
-        if (flags[b] == 0) continue;
-        const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
-        int i = i0;
-        for (; i + 4 <= i1; i += 4) {
-          const Vec4 sum =
-              (TRUCKMPC_LOAD4(c0 + i) * x0 + TRUCKMPC_LOAD4(c0 + ld + i) * x1) +
-              (TRUCKMPC_LOAD4(c0 + 2 * ld + i) * x2 + TRUCKMPC_LOAD4(c0 + 3 * ld + i) * x3);
-          TRUCKMPC_STORE4(y + i, TRUCKMPC_LOAD4(y + i) + sum);
-        }
-        for (; i < i1; ++i) {
-          y[i] += (c0[i] * x[j] + c0[ld + i] * x[j + 1]) +
-                  (c0[2 * ld + i] * x[j + 2] + c0[3 * ld + i] * x[j + 3]);
-        }
-      }
-    } else {
-      for (int b = 0; b < blocks; ++b) {
-        if (flags[b] == 0) continue;
-        const int i0 = b * kRowBlock, i1 = std::min(rows, i0 + kRowBlock);
-        for (int c = 0; c < width; ++c) {
-          const double xc = x[j + c];
-          const double* col = c0 + c * ld;
-          for (int i = i0; i < i1; ++i) y[i] += col[i] * xc;
-        }
-      }
-    }
-  }
-}
-
-// v[i] <- 1 / sqrt(v[i]) for v[i] > 0, 0 for v[i] == 0 (entries are sums of squares); false when
-// an entry is not finite. Two plain loops (a zero gives +inf first), so that both vectorise.
-TRUCKMPC_QP_MULTIVERSION
-bool inverseRootsOrZero(double* v, int len) noexcept {
-  // v * 0 is 0 for a finite entry and NaN for NaN or Inf, so the sum tests every entry without
-  // overflowing (a sum of the entries themselves could overflow with each one finite).
-  Vec4 partial = TRUCKMPC_SPLAT4(0.0);
-  int i = 0;
-  for (; i + 4 <= len; i += 4) partial += TRUCKMPC_LOAD4(v + i) * 0.0;
-  double total = (partial[0] + partial[1]) + (partial[2] + partial[3]);
-  for (; i < len; ++i) total += v[i] * 0.0;
-  if (total != 0.0) return false;
-  for (i = 0; i < len; ++i) v[i] = 1.0 / std::sqrt(v[i]);
-  for (i = 0; i < len; ++i) v[i] = v[i] < kInf ? v[i] : 0.0;
-  return true;
-}
-
-// b <- R^{-1} b for the leading q x q block of the upper-triangular column-major R (leading
-// dimension ld): column-oriented, so that each update is a contiguous AXPY on a column of R.
-TRUCKMPC_QP_MULTIVERSION
-void upperSolve(const double* r, int ld, int q, double* __restrict b) noexcept {
-  for (int i = q - 1; i >= 0; --i) {
-    const double* __restrict ri = r + static_cast<std::ptrdiff_t>(i) * ld;
-    const double bi = b[i] / ri[i];
-    b[i] = bi;
-    for (int k = 0; k < i; ++k) b[k] -= bi * ri[k];
-  }
-}
-
-// The Givens-like transform of Powell (1985) on two columns: (a, b) <- (cc a + ss b,
-// xny (a + a_new) - b), with xny = ss / (1 + cc) and cc >= 0.
-TRUCKMPC_QP_MULTIVERSION
-void rotatePair(double* __restrict a, double* __restrict b, int len, double cc, double ss,
-                double xny) noexcept {
-  for (int k = 0; k < len; ++k) {
-    const double t1 = a[k];
-    const double t2 = b[k];
-    const double na = t1 * cc + t2 * ss;
-    a[k] = na;
-    b[k] = xny * (t1 + na) - t2;
-  }
 }
 
 }  // namespace
@@ -627,7 +166,7 @@ int WorkingSet::size() const {
   return count;
 }
 
-QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
+QpSolver::Workspace::Workspace(int n, int n_eq, int n_ineq, const QpSettings& settings)
     : n_(n), n_eq_(n_eq), n_ineq_(n_ineq), settings_(settings) {
   if (n < 1 || n_eq < 0 || n_ineq < 0) {
     throw std::invalid_argument(
@@ -655,6 +194,9 @@ QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
   hi_tol_.setZero(n_ineq + n);
   inactive_.setOnes(n_ineq + n);
   score_.setZero(n_ineq + n);
+  metric_inv_.setConstant(n_ineq + n, -1.0);
+  metric_y_.setZero(n);
+  metric_rows_.setZero(n_ineq);
   ones_.setOnes(n);
   warm_order_.assign(static_cast<std::size_t>(n + n_ineq), WarmEntry{});
   c_pattern_.assign(static_cast<std::size_t>(numColumnGroups(n)) * numRowBlocks(n_ineq), 1);
@@ -670,22 +212,52 @@ QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
   result_.working_set = WorkingSet(n, n_ineq);
 }
 
+QpSolver::QpSolver(int n, int n_eq, int n_ineq, const QpSettings& settings)
+    : w_(std::make_unique<Workspace>(n, n_eq, n_ineq, settings)) {}
+QpSolver::~QpSolver() = default;
+QpSolver::QpSolver(const QpSolver& other) : w_(std::make_unique<Workspace>(*other.w_)) {}
+QpSolver& QpSolver::operator=(const QpSolver& other) {
+  if (this != &other) w_ = std::make_unique<Workspace>(*other.w_);
+  return *this;
+}
+QpSolver::QpSolver(QpSolver&& other) noexcept = default;
+QpSolver& QpSolver::operator=(QpSolver&& other) noexcept = default;
+
+int QpSolver::maxIterations() const noexcept {
+  return w_->max_iterations_;
+}
+const QpResult& QpSolver::result() const noexcept {
+  return w_->result_;
+}
+const QpSettings& QpSolver::settings() const noexcept {
+  return w_->settings_;
+}
+int QpSolver::numVariables() const {
+  return w_->n_;
+}
+int QpSolver::numEqualities() const {
+  return w_->n_eq_;
+}
+int QpSolver::numInequalities() const {
+  return w_->n_ineq_;
+}
+
 const QpResult& QpSolver::solve(const QpProblem& problem) noexcept {
-  return run(problem, nullptr, kUpdateAll);
+  return w_->run(problem, nullptr, kUpdateAll);
 }
 
 const QpResult& QpSolver::solve(const QpProblem& problem, const WorkingSet& warm) noexcept {
-  return run(problem, &warm, kUpdateAll);
+  return w_->run(problem, &warm, kUpdateAll);
 }
 
 const QpResult& QpSolver::resolve(const QpProblem& problem, unsigned changed,
                                   const WorkingSet* warm) noexcept {
-  return run(problem, warm, changed);
+  return w_->run(problem, warm, changed);
 }
 
 // Whether the data that `changed` declares unchanged differs from the data of the cached
 // factors (by checksum).
-bool QpSolver::dataChanged(const QpProblem& p, unsigned changed) const noexcept {
+bool QpSolver::Workspace::dataChanged(const QpProblem& p, unsigned changed) const noexcept {
   if ((changed & kUpdateH) == 0 && checksum(p.H.data(), n_, n_, true) != h_checksum_) return true;
   if ((changed & kUpdateC) == 0) {
     const std::uint64_t c =
@@ -695,17 +267,17 @@ bool QpSolver::dataChanged(const QpProblem& p, unsigned changed) const noexcept 
   return false;
 }
 
-void QpSolver::storeChecksums(const QpProblem& p) noexcept {
+void QpSolver::Workspace::storeChecksums(const QpProblem& p) noexcept {
   h_checksum_ = checksum(p.H.data(), n_, n_, true);
   c_checksum_ =
       checksum(p.C.data(), n_ineq_, n_, false) + 3 * checksum(p.A_eq.data(), n_eq_, n_, false);
 }
 
-bool QpSolver::timeUp() const noexcept {
+bool QpSolver::Workspace::timeUp() const noexcept {
   return has_deadline_ && std::chrono::steady_clock::now() > deadline_;
 }
 
-bool QpSolver::dimensionsMatch(const QpProblem& p) const noexcept {
+bool QpSolver::Workspace::dimensionsMatch(const QpProblem& p) const noexcept {
   const auto n = static_cast<Eigen::Index>(n_);
   if (p.H.rows() != n || p.H.cols() != n || p.f.size() != n) return false;
   if (p.l.size() != n || p.u.size() != n) return false;
@@ -718,7 +290,7 @@ bool QpSolver::dimensionsMatch(const QpProblem& p) const noexcept {
 
 // Scales every row of A_eq and C to unit Euclidean norm (the scale is undone in the
 // multipliers). A non-finite norm means a NaN or Inf entry (or an overflow): invalid input.
-bool QpSolver::scaleRows(const QpProblem& p) noexcept {
+bool QpSolver::Workspace::scaleRows(const QpProblem& p) noexcept {
   sumSquaresOfRows(p.C.data(), n_ineq_, n_, row_scale_.data(), c_pattern_.data());
   sumSquaresOfRows(p.A_eq.data(), n_eq_, n_, eq_scale_.data(), nullptr);
   return inverseRootsOrZero(row_scale_.data(), n_ineq_) &&
@@ -728,7 +300,7 @@ bool QpSolver::scaleRows(const QpProblem& p) noexcept {
 // H = L L' by a left-looking Cholesky on the lower triangle; J = L^{-T}. When a pivot is tiny
 // (H singular to working precision) the factorisation is redone for H + rho I and the solve
 // runs proximal-point iterations.
-bool QpSolver::factorHessian(const QpProblem& p) noexcept {
+bool QpSolver::Workspace::factorHessian(const QpProblem& p) noexcept {
   const int n = n_;
   // No separate finiteness check: a NaN or Inf in the lower triangle of H reaches the pivot of
   // its row (through L(i, j)^2), so both factorisations below fail and H is rejected.
@@ -761,7 +333,7 @@ bool QpSolver::factorHessian(const QpProblem& p) noexcept {
 
 // Scaled row bounds and variable bounds; +-inf where there is no bound. Detects l > u and
 // inconsistent zero rows.
-QpStatus QpSolver::prepareBounds(const QpProblem& p) noexcept {
+QpStatus QpSolver::Workspace::prepareBounds(const QpProblem& p) noexcept {
   const double big = settings_.infinity;
   const double tol = settings_.primal_tolerance;
   if (!allFinite(p.f) || !allFinite(p.b_eq) || !std::isfinite(p.objective_constant) ||
@@ -780,7 +352,7 @@ QpStatus QpSolver::prepareBounds(const QpProblem& p) noexcept {
   return infeasible ? QpStatus::kInfeasible : QpStatus::kSolved;
 }
 
-void QpSolver::resetFactorisation() noexcept {
+void QpSolver::Workspace::resetFactorisation() noexcept {
   // Any J with J J' = H^{-1} starts the method, so the updated J of the last solve would do; the
   // triangular L^{-T} is restored because it keeps the warm-start reflections short.
   if (!j_is_inverse_) {
@@ -793,14 +365,14 @@ void QpSolver::resetFactorisation() noexcept {
   inactive_.setOnes();
 }
 
-double QpSolver::rhsOf(int id, int side) const noexcept {
+double QpSolver::Workspace::rhsOf(int id, int side) const noexcept {
   if (id < n_eq_) return problem_->b_eq[id] * eq_scale_[id];
   const int k = id - n_eq_;
   return side > 0 ? lo_[k] : -hi_[k];
 }
 
 // d = J' n for the normal n of constraint `id` on `side`.
-void QpSolver::computeD(int id, int side) noexcept {
+void QpSolver::Workspace::computeD(int id, int side) noexcept {
   const QpProblem& p = *problem_;
   const int bound0 = n_eq_ + n_ineq_;
   if (id >= bound0) {  // a bound: n = side e_j, so d is row j of J
@@ -856,7 +428,7 @@ void QpSolver::computeD(int id, int side) noexcept {
 // same J up to signs, in more flops and with a serial chain of square roots), then
 // (d(0..q-1), alpha) becomes column q of R. The columns of active constraints are untouched, as
 // their normals are orthogonal to the columns q..n-1 of J.
-void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
+void QpSolver::Workspace::addColumn(int id, int side, double multiplier) noexcept {
   const int n = n_;
   const int q = q_;
   double* d = d_.data();
@@ -889,7 +461,7 @@ void QpSolver::addColumn(int id, int side, double multiplier) noexcept {
 
 // Removes the constraint at active position `pos` (an inequality): its column leaves R, the
 // Hessenberg remainder is made triangular again by rotations of rows of R and columns of J.
-void QpSolver::dropPosition(int pos) noexcept {
+void QpSolver::Workspace::dropPosition(int pos) noexcept {
   const int n = n_;
   const int q = q_;
   j_is_inverse_ = false;
@@ -934,7 +506,7 @@ void QpSolver::dropPosition(int pos) noexcept {
 
 // The minimiser on the active set and its multipliers, from the factorisation:
 //   w = J' f,  R' v = b_W,  x = J1 v - J2 w2,  R u = v + w1.
-void QpSolver::recomputePrimalDual() noexcept {
+void QpSolver::Workspace::recomputePrimalDual() noexcept {
   const int n = n_;
   const int q = q_;
   gemvTransposed(J_.data(), n, n, f_eff_.data(), w_.data());
@@ -954,7 +526,7 @@ void QpSolver::recomputePrimalDual() noexcept {
 
 // Drops inequalities with a negative multiplier (the most negative first) until the point is
 // dual feasible, which the dual method needs as its start. Returns the number of drops.
-int QpSolver::makeDualFeasible() noexcept {
+int QpSolver::Workspace::makeDualFeasible() noexcept {
   int drops = 0;
   while (true) {
     double umax = 1.0;
@@ -975,7 +547,7 @@ int QpSolver::makeDualFeasible() noexcept {
   }
 }
 
-bool QpSolver::equalitiesConsistent() const noexcept {
+bool QpSolver::Workspace::equalitiesConsistent() const noexcept {
   // An equality skipped as linearly dependent must hold at x (it is a combination of active
   // ones, so it holds everywhere on their affine set or nowhere).
   const QpProblem& p = *problem_;
@@ -989,11 +561,87 @@ bool QpSolver::equalitiesConsistent() const noexcept {
   return true;
 }
 
+// 1 / ||L^{-1} n|| for the unit normal n of row or bound k (k < n_ineq: row k of C scaled, else
+// e_{k - n_ineq}), i.e. 1 / sqrt(n' (H + rho I)^{-1} n): cached until H or C changes. Forward
+// substitution from the first nonzero of n, column by column of L (contiguous AXPYs).
+double QpSolver::Workspace::metricInverse(int k) noexcept {
+  double& cached = metric_inv_[k];
+  if (cached >= 0.0) return cached;
+  const int n = n_;
+  double* y = metric_y_.data();
+  int first = 0;
+  if (k < n_ineq_) {
+    const double s = row_scale_[k];
+    for (int j = 0; j < n; ++j) y[j] = s * problem_->C(k, j);
+    while (first < n && y[first] == 0.0) ++first;
+  } else {
+    first = k - n_ineq_;
+    for (int j = 0; j < n; ++j) y[j] = j == first ? 1.0 : 0.0;
+  }
+  double norm2 = 0.0;
+  for (int j = first; j < n; ++j) {
+    const double* lj = L_.data() + static_cast<Eigen::Index>(j) * n;
+    const double yj = y[j] / lj[j];
+    norm2 += yj * yj;
+    for (int i = j + 1; i < n; ++i) y[i] -= yj * lj[i];
+  }
+  cached = norm2 > 0.0 && std::isfinite(norm2) ? 1.0 / std::sqrt(norm2) : 1.0;
+  return cached;
+}
+
+// metric_inv_ of every row of C: ||L^{-1} n||^2 = n' (H + rho I)^{-1} n = ||J' n||^2 for any J
+// with J J' = (H + rho I)^{-1}, so the rows of C J are summed in squares column by column of J
+// (the first j + 1 entries of column j while J = L^{-T} is upper triangular), skipping the zero
+// blocks of C.
+void QpSolver::Workspace::metricOfAllRows() noexcept {
+  const int n = n_, m = n_ineq_;
+  double* norm2 = metric_inv_.data();
+  double* t = metric_rows_.data();
+  for (int i = 0; i < m; ++i) norm2[i] = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const int len = j_is_inverse_ ? j + 1 : n;
+    gemvBlockSparse(problem_->C.data(), m, len, c_pattern_.data(),
+                    J_.data() + static_cast<Eigen::Index>(j) * n, t);
+    for (int i = 0; i < m; ++i) norm2[i] += t[i] * t[i];
+  }
+  for (int i = 0; i < m; ++i) {
+    const double v = norm2[i] * row_scale_[i] * row_scale_[i];
+    norm2[i] = v > 0.0 && std::isfinite(v) ? 1.0 / std::sqrt(v) : 1.0;
+  }
+}
+
+// The index (into the rows then bounds) of the violated constraint with the largest violation
+// divided by ||L^{-1} n||: the distance of x to the constraint in the metric of H, i.e. the
+// step that adding it alone would take, as the rows of DAQP's M = A R^{-1} are normalised
+// (Arnstroem, Bemporad, Axehill 2022). The Euclidean violation (score, of unit-norm rows) ignores
+// how costly a constraint is to satisfy: on the controller's traffic QPs it picks rows that H
+// makes cheap first and removes them again later (95 against 41 active-set changes,
+// docs/qp_solver.md). Ties go to the lowest index.
+int QpSolver::Workspace::mostViolatedInMetric(const double* score) noexcept {
+  // Many rows without a cached metric (a cold start: about half the rows are violated at the
+  // unconstrained minimiser): all of them at once, as C J in vectorised column sweeps.
+  int missing = 0;
+  for (int k = 0; k < n_ineq_; ++k) missing += score[k] > 0.0 && metric_inv_[k] < 0.0 ? 1 : 0;
+  if (missing > 0 && 8 * missing >= n_ineq_) metricOfAllRows();
+  int best = -1;
+  double best_w = 0.0;
+  for (int k = 0; k < n_ineq_ + n_; ++k) {
+    if (!(score[k] > 0.0)) continue;
+    const double w = score[k] * metricInverse(k);
+    if (best < 0 || w > best_w) {
+      best = k;
+      best_w = w;
+    }
+  }
+  return best;
+}
+
 // The dual iterations of Goldfarb & Idnani (1983), steps 1-3: pick the most violated constraint
-// (scaled violation; ties to the lowest id), step along the primal direction z = J2 J2' n and
-// the dual direction r = R^{-1} J1' n, partial steps drop the blocking constraint, a full step
-// adds it. No blocking constraint and no primal direction proves infeasibility.
-QpStatus QpSolver::dualIterations(int& iterations) noexcept {
+// (in the metric of H^{-1}, see mostViolatedInMetric; ties to the lowest id), step along the primal
+// direction z = J2 J2' n and the dual direction r = R^{-1} J1' n, partial steps drop the blocking
+// constraint, a full step adds it. No blocking constraint and no primal direction proves
+// infeasibility.
+QpStatus QpSolver::Workspace::dualIterations(int& iterations) noexcept {
   const QpProblem& p = *problem_;
   const int n = n_;
   const int m = n_ineq_;
@@ -1012,17 +660,17 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
         violationScores(x_.data(), ones_.data(), lo_.data() + m, hi_.data() + m, lo_t + m, hi_t + m,
                         inactive_.data() + m, n, score + m);
     const double best_viol = std::max(row_best, bound_best);
+    if (!std::isfinite(best_viol)) return QpStatus::kNumericalError;
     int best = -1;
     int best_side = 0;
+    double best_s = 0.0;  // n'x - b of the chosen constraint (negative)
     if (best_viol > 0.0) {
-      int k = 0;
-      while (score[k] != best_viol) ++k;
+      const int k = mostViolatedInMetric(score);
       best = n_eq_ + k;
+      best_s = -score[k];
       const double v = k < m ? cx_[k] * row_scale_[k] : x_[k - m];
       best_side = v < lo_t[k] ? 1 : -1;
     }
-    const double best_s = -best_viol;  // n'x - b of the chosen constraint (negative)
-    if (!std::isfinite(best_viol)) return QpStatus::kNumericalError;
     if (best < 0) {
       // For the primal residual: the largest violation at the scan, and how far x is from it.
       auto scanRaw = [&](const double* x_scan) {
@@ -1112,7 +760,7 @@ QpStatus QpSolver::dualIterations(int& iterations) noexcept {
 
 // The index of the first nonzero of row i of C (n if none), skipping the column groups whose
 // block of rows is zero in the pattern (C is column-major: a row is read with a large stride).
-int QpSolver::firstNonzeroOfRow(const QpProblem& p, int i) const noexcept {
+int QpSolver::Workspace::firstNonzeroOfRow(const QpProblem& p, int i) const noexcept {
   const int blocks = numRowBlocks(n_ineq_);
   const int b = i / kRowBlock;
   for (int g = 0; g < numColumnGroups(n_); ++g) {
@@ -1124,7 +772,7 @@ int QpSolver::firstNonzeroOfRow(const QpProblem& p, int i) const noexcept {
   return n_;
 }
 
-bool QpSolver::sameWorkingSet(const WorkingSet& warm) const noexcept {
+bool QpSolver::Workspace::sameWorkingSet(const WorkingSet& warm) const noexcept {
   for (int i = 0; i < n_ineq_; ++i) {
     const std::int8_t s = state_[n_eq_ + i];
     const ActiveSide w = warm.rows[i];
@@ -1141,8 +789,8 @@ bool QpSolver::sameWorkingSet(const WorkingSet& warm) const noexcept {
   return true;
 }
 
-const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm,
-                              unsigned changed) noexcept {
+const QpResult& QpSolver::Workspace::run(const QpProblem& p, const WorkingSet* warm,
+                                         unsigned changed) noexcept {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   auto since = [&](Clock::time_point t) {
@@ -1180,6 +828,7 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm,
     active_valid_ = false;
     if (new_c && !scaleRows(p)) return reject(QpStatus::kInvalidInput);
     if (new_h && !factorHessian(p)) return reject(QpStatus::kInvalidInput);
+    metric_inv_.setConstant(-1.0);  // recomputed on demand
     factor_valid_ = true;
     if (check_unchanged_) storeChecksums(p);
   }
@@ -1262,7 +911,7 @@ const QpResult& QpSolver::run(const QpProblem& p, const WorkingSet* warm,
 // Proximal-point iterations: x_{k+1} = argmin f(x) + rho/2 ||x - x_k||^2, each warm started from
 // the last working set with the same factorisation of H + rho I (only f changes). The first one
 // has been solved; each counts as one iteration.
-QpStatus QpSolver::proximalIterations(int& iterations) noexcept {
+QpStatus QpSolver::Workspace::proximalIterations(int& iterations) noexcept {
   const QpProblem& p = *problem_;
   int outer = 1;
   ++iterations;
@@ -1306,7 +955,7 @@ QpStatus QpSolver::proximalIterations(int& iterations) noexcept {
 // alternating direction method of multipliers for convex optimization", JOTA 183, 2019):
 // H d = 0, f'd < 0 and d a recession direction of the constraints, all relative to ||d||_inf.
 // On an unbounded problem the proximal steps converge to such a direction (of length ~ 1/rho).
-bool QpSolver::unboundedDirection() noexcept {
+bool QpSolver::Workspace::unboundedDirection() noexcept {
   const QpProblem& p = *problem_;
   const double tol = settings_.unbounded_tolerance;
   z_ = x_ - x_prev_;
@@ -1337,7 +986,7 @@ bool QpSolver::unboundedDirection() noexcept {
 
 // A result that reports no x (zeros), no multipliers and an empty working set: for problems
 // rejected before the iterations, so that nothing of an earlier solve is passed on.
-void QpSolver::finishWithoutSolve(QpStatus status) noexcept {
+void QpSolver::Workspace::finishWithoutSolve(QpStatus status) noexcept {
   result_.status = status;
   result_.x.setZero();
   result_.y_eq.setZero();
@@ -1355,7 +1004,7 @@ void QpSolver::finishWithoutSolve(QpStatus status) noexcept {
 // violation is at least the relative one (divided by max(1, |bound|) >= 1). When that upper bound
 // exceeds the tolerance, or there was no scan at x (scan_move_ < 0), the relative violations are
 // computed at x.
-void QpSolver::computeResiduals() noexcept {
+void QpSolver::Workspace::computeResiduals() noexcept {
   const QpProblem& p = *problem_;
   const int m = n_ineq_;
   double primal = scan_move_ >= 0.0 ? scan_raw_ + scan_move_ : kInf;
@@ -1418,7 +1067,7 @@ void QpSolver::computeResiduals() noexcept {
   result_.dual_residual = dual / scale;
 }
 
-void QpSolver::finish(QpStatus status, const QpProblem& p) noexcept {
+void QpSolver::Workspace::finish(QpStatus status, const QpProblem& p) noexcept {
   result_.x = x_;
   result_.y_eq.setZero();
   result_.y_c.setZero();

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "truckmpc/qp/qp_solver.hpp"
+#include "truckmpc/qp/qps_file.hpp"
 
 #include "support/alloc_counter.hpp"
 #include "support/qp_kkt.hpp"
@@ -627,6 +628,18 @@ TEST(QpSolverWarmStart, SameHessianReusesFactorisation) {
   }
 }
 
+// The controller's own QPs of the follow-a-slower-vehicle scenario (tests/data/traffic_qps/: n =
+// 43, m = 362, distance rows active), in pairs of consecutive control steps.
+std::vector<QpProblem> trafficProblems() {
+  std::vector<QpProblem> out;
+  for (const char* step : {"0400", "0401", "0500", "0501", "0950", "0951", "1100", "1101"}) {
+    out.push_back(
+        readQpsFile(std::string(TRUCKMPC_TEST_DATA_DIR) + "/traffic_qps/step_" + step + ".QPS")
+            .problem);
+  }
+  return out;
+}
+
 // Zero heap allocations in every solve path, on an MPC-sized problem.
 TEST(QpSolverAllocations, SolveNeverAllocates) {
   if (!kCountingAllocations) GTEST_SKIP() << "built with TRUCKMPC_COUNT_ALLOCATIONS=OFF";
@@ -648,6 +661,10 @@ TEST(QpSolverAllocations, SolveNeverAllocates) {
   checked.unchanged_check = UnchangedCheck::kAlways;
   checked.time_limit_s = 10.0;
   QpSolver small(2, 0, 1, checked);
+  // A traffic QP's cold solve computes the metric of every row at once, its warm solve some rows.
+  const std::vector<QpProblem> traffic = trafficProblems();
+  QpSolver traffic_solver(43, 0, 362);
+  WorkingSet traffic_ws(43, 362);
   // A sanity check that the counter counts.
   g_allocations = 0;
   g_counting = true;
@@ -669,7 +686,12 @@ TEST(QpSolverAllocations, SolveNeverAllocates) {
   const QpStatus s5 = solver.solve(infeasible).status;
   const QpStatus s6 = small.solve(lp).status;
   const QpStatus s7 = small.resolve(lp, kUpdateF, &small.result().working_set).status;
+  const QpStatus s8 = traffic_solver.solve(traffic[0]).status;
+  traffic_ws = traffic_solver.result().working_set;
+  const QpStatus s9 = traffic_solver.solve(traffic[1], traffic_ws).status;
   g_counting = false;
+  EXPECT_EQ(s8, QpStatus::kSolved);
+  EXPECT_EQ(s9, QpStatus::kSolved);
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_EQ(s0, QpStatus::kSolved);
   EXPECT_EQ(s1, QpStatus::kSolved);
@@ -1006,6 +1028,74 @@ TEST(QpSolverHouse, NewSettingsAreValidated) {
     EXPECT_STRNE(toString(st), "unknown");
   }
   EXPECT_EQ(static_cast<int>(QpStatus::kInvalidInput), 4);  // stored as numbers in run traces
+}
+
+// ---------------------------------------------------------------------------------------------
+// Traffic QPs (see trafficProblems).
+
+// Cold solves against ALGLIB's IPM and the independent KKT residuals; the second step of each
+// pair warm-started from the first one's working set gives the same solution.
+TEST(QpSolverTraffic, ColdAndWarmSolvesAreOptimal) {
+  const std::vector<QpProblem> problems = trafficProblems();
+  QpSolver solver(43, 0, 362);
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    const QpProblem& p = problems[i];
+    const QpResult cold = solver.solve(p);
+    ASSERT_EQ(cold.status, QpStatus::kSolved) << i;
+    const KktResiduals k = kktResiduals(p, cold);
+    EXPECT_LE(k.stationarity, 1e-9 * k.stationarity_scale) << i;
+    EXPECT_LE(k.primal, 1e-8) << i;
+    EXPECT_LE(k.dual, 0.0) << i;
+    EXPECT_LE(k.complementarity, 1e-8 * k.stationarity_scale) << i;
+    // The IPM's objective is accurate to about its tolerance (relative).
+    const AlglibSolution ref = solveWithAlglib(p, 1e-10);
+    ASSERT_GT(ref.termination, 0) << i;
+    EXPECT_NEAR(cold.objective, ref.objective, 1e-7 * std::max(1.0, std::abs(ref.objective))) << i;
+    if (i % 2 == 1) {
+      const WorkingSet previous = solver.solve(problems[i - 1]).working_set;
+      const QpResult& warm = solver.solve(p, previous);
+      ASSERT_EQ(warm.status, QpStatus::kSolved) << i;
+      EXPECT_LE((warm.x - cold.x).cwiseAbs().maxCoeff(),
+                1e-8 * std::max(1.0, cold.x.cwiseAbs().maxCoeff()))
+          << i;
+    }
+  }
+}
+
+// Regression pin (the code's own counts, not an independent reference): a cold solve picks the
+// violated constraint with the largest violation in the metric of H^{-1} and makes 22-41
+// active-set changes on these QPs (DAQP: 36-42 on the same scenario's QPs; the Euclidean choice
+// made 67-95). The bound 45 catches a return to the old behaviour.
+TEST(QpSolverTraffic, RegressionPinColdActiveSetChanges) {
+  QpSolver solver(43, 0, 362);
+  for (const QpProblem& p : trafficProblems()) {
+    const QpResult& r = solver.solve(p);
+    ASSERT_EQ(r.status, QpStatus::kSolved);
+    EXPECT_LE(r.iterations, 45);
+    // No equalities, H positive definite: additions - removals = the final working set.
+    const int removals = (r.iterations - r.working_set.size()) / 2;
+    EXPECT_LE(removals, 10);
+  }
+}
+
+// A copy has its own workspace: it continues from the same cached factors and gives the same
+// results as the original, which is unaffected by the copy's solves.
+TEST(QpSolverTraffic, CopyIsIndependent) {
+  const std::vector<QpProblem> problems = trafficProblems();
+  QpSolver a(43, 0, 362);
+  a.solve(problems[0]);
+  QpSolver b = a;
+  EXPECT_EQ(b.result().iterations, a.result().iterations);
+  const Eigen::VectorXd x0 = a.result().x;
+  const QpResult& rb = b.resolve(problems[0], kUpdateF | kUpdateBounds, &b.result().working_set);
+  EXPECT_EQ(rb.status, QpStatus::kSolved);
+  EXPECT_LE((rb.x - x0).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, x0.cwiseAbs().maxCoeff()));
+  b.solve(problems[2]);
+  EXPECT_EQ(a.result().x, x0);
+  QpSolver c(1, 0, 0);
+  c = std::move(b);
+  EXPECT_EQ(c.numInequalities(), 362);
+  EXPECT_EQ(c.solve(problems[3]).status, QpStatus::kSolved);
 }
 
 }  // namespace
