@@ -16,33 +16,14 @@
 #include "truckmpc/vehicle/four_wheel_plant.hpp"
 #include "truckmpc/vehicle/vehicle_file.hpp"
 
+#include "support/vehicle_yaml.hpp"
+
 namespace truckmpc::vehicle {
 namespace {
 
 constexpr double kDt = 1e-3;  // plant step, thesis table 5.1 [s]
 
-// The shipped truck file with `extra` inserted after the line `section:`, loaded; the error
-// message if loading throws, "" otherwise (and the params in *out).
-std::string loadWith(const std::string& section, const std::string& extra,
-                     VehicleParams* out = nullptr) {
-  std::ifstream in(std::string(TRUCKMPC_SOURCE_DIR) + "/vehicles/thesis_truck.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string key = "\n" + section + ":\n";
-  text.insert(text.find(key) + key.size(), extra);
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("truckmpc_test_" + section + "_" +
-                     ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".yaml");
-  std::ofstream(path) << text;
-  try {
-    const VehicleParams v = loadVehicleFile(path.string());
-    if (out) *out = v;
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using truckmpc::testing::loadTruckWith;
 
 TEST(CruiseController, PedalsAreInRangeAndNeverBothNonZero) {
   CruiseController cc(loadDefaultTruck().cruise);
@@ -398,10 +379,10 @@ TEST(CruiseFile, NewKeysAreOptionalAndLoadedAndRangeChecked) {
   EXPECT_EQ(q.max_accel_mps2, 0.0);
   EXPECT_EQ(q.max_decel_mps2, 0.0);
   VehicleParams v;
-  ASSERT_EQ(loadWith("cruise",
-                     "  stop_reference_mps: 0.2\n  hold_speed_mps: 0.8\n  hold_brake: 0.3\n"
-                     "  max_accel_mps2: 0.5\n  max_decel_mps2: 1.5\n",
-                     &v),
+  ASSERT_EQ(loadTruckWith("cruise",
+                          "  stop_reference_mps: 0.2\n  hold_speed_mps: 0.8\n  hold_brake: 0.3\n"
+                          "  max_accel_mps2: 0.5\n  max_decel_mps2: 1.5\n",
+                          &v),
             "");
   EXPECT_EQ(v.cruise.stop_reference_mps, 0.2);
   EXPECT_EQ(v.cruise.hold_speed_mps, 0.8);
@@ -420,7 +401,7 @@ TEST(CruiseFile, NewKeysAreOptionalAndLoadedAndRangeChecked) {
       {"  max_decel_mps2: 12\n", "cruise.max_decel_mps2", "[0, 10]"},
   };
   for (const auto& c : cases) {
-    const std::string err = loadWith("cruise", c.yaml);
+    const std::string err = loadTruckWith("cruise", c.yaml);
     EXPECT_NE(err.find(c.field), std::string::npos) << c.yaml << " -> " << err;
     EXPECT_NE(err.find(c.allowed), std::string::npos) << c.yaml << " -> " << err;
   }

@@ -13,31 +13,12 @@
 #include "truckmpc/vehicle/powertrain.hpp"
 #include "truckmpc/vehicle/vehicle_file.hpp"
 
+#include "support/vehicle_yaml.hpp"
+
 namespace truckmpc::vehicle {
 namespace {
 
-// The shipped truck file with `extra` inserted after the line `section:`, loaded; the error
-// message if loading throws, "" otherwise (and the params in *out).
-std::string loadWith(const std::string& section, const std::string& extra,
-                     VehicleParams* out = nullptr) {
-  std::ifstream in(std::string(TRUCKMPC_SOURCE_DIR) + "/vehicles/thesis_truck.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string key = "\n" + section + ":\n";
-  text.insert(text.find(key) + key.size(), extra);
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("truckmpc_test_" + section + "_" +
-                     ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".yaml");
-  std::ofstream(path) << text;
-  try {
-    const VehicleParams v = loadVehicleFile(path.string());
-    if (out) *out = v;
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using truckmpc::testing::loadTruckWith;
 
 class PowertrainTest : public ::testing::Test {
  protected:
@@ -369,12 +350,12 @@ TEST(PowertrainFile, NewKeysAreOptionalWithDefaultsThatAreTheThesisModel) {
 
 TEST(PowertrainFile, NewKeysAreLoaded) {
   VehicleParams v;
-  ASSERT_EQ(loadWith("powertrain",
-                     "  governor_start_rpm: 2000\n  governor_end_rpm: 2200\n"
-                     "  speed_limit_mps: 25\n  speed_limit_band_mps: 0.5\n"
-                     "  shift_interruption_s: 0.8\n  shift_dwell_s: 2\n"
-                     "  engine_inertia_kgm2: 5.15\n",
-                     &v),
+  ASSERT_EQ(loadTruckWith("powertrain",
+                          "  governor_start_rpm: 2000\n  governor_end_rpm: 2200\n"
+                          "  speed_limit_mps: 25\n  speed_limit_band_mps: 0.5\n"
+                          "  shift_interruption_s: 0.8\n  shift_dwell_s: 2\n"
+                          "  engine_inertia_kgm2: 5.15\n",
+                          &v),
             "");
   EXPECT_EQ(v.powertrain.governor_start_rpm, 2000.0);
   EXPECT_EQ(v.powertrain.governor_end_rpm, 2200.0);
@@ -405,7 +386,7 @@ TEST(PowertrainFile, OutOfRangeValuesNameTheFieldAndTheRange) {
       {"  engine_inertia_kgm2: 80\n", "powertrain.engine_inertia_kgm2", "[0, 50]"},
   };
   for (const auto& c : cases) {
-    const std::string err = loadWith("powertrain", c.yaml);
+    const std::string err = loadTruckWith("powertrain", c.yaml);
     EXPECT_NE(err.find(c.field), std::string::npos) << c.yaml << " -> " << err;
     EXPECT_NE(err.find(c.allowed), std::string::npos) << c.yaml << " -> " << err;
   }
