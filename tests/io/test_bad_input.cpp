@@ -11,6 +11,8 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "support/cli_runner.hpp"
+#include "support/short_scenario.hpp"
 #include "support/temp_dir.hpp"
 
 #include <algorithm>
@@ -29,57 +31,41 @@
 namespace {
 
 namespace fs = std::filesystem;
+using truckmpc::testing::kShortScenario;
+using truckmpc::testing::Outcome;
+using truckmpc::testing::q;
+using truckmpc::testing::readFile;
+using truckmpc::testing::runCli;
 using truckmpc::testing::TempDir;
-using Clock = std::chrono::steady_clock;
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string q(const std::string& s) {
-  return "'" + s + "'";
-}
 
 const std::string kScenarios = std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios/";
 const std::string kQpsDir = std::string(TRUCKMPC_TEST_DATA_DIR) + "/maros_meszaros/";
-
-struct Outcome {
-  int code = -1;
-  double seconds = 0.0;
-  std::string out, err;
-  int errLines() const { return static_cast<int>(std::count(err.begin(), err.end(), '\n')); }
-};
 
 // The address-space cap of the bad-input runs. AddressSanitizer reserves terabytes of virtual
 // memory for its shadow at start-up, so a sanitizer build cannot run under such a cap: there the
 // cap is left out (the Release build's run of the same tests enforces it).
 // A sanitizer build also runs several times slower, so the kill-after time of a command that
 // does real work (a whole suite) is longer there; it only guards against hangs.
+// The CPU-time bound of a rejected input: the contract's second for an optimised build; the
+// sanitizers (and an unoptimised build) make the same work several times slower.
 #if TRUCKMPC_SANITIZED
 constexpr const char* kMemoryCap = "";
 constexpr const char* kKillAfter = "timeout -s KILL 600 ";
+constexpr double kCpuLimitS = 10.0;
 #else
 constexpr const char* kMemoryCap = "prlimit --as=1000000000 ";
 constexpr const char* kKillAfter = "timeout -s KILL 20 ";
+#ifdef NDEBUG
+constexpr double kCpuLimitS = 1.0;
+#else
+constexpr double kCpuLimitS = 5.0;
+#endif
 #endif
 
 // `truckmpc <args>` under a 1 GB address-space limit, killed after 20 s (see above); stdout and
 // stderr in files of `dir`. `env` (e.g. "TRUCKMPC_DATA_DIR=...") is put before the command.
 Outcome cli(const TempDir& dir, const std::string& args, const std::string& env = "") {
-  const std::string out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = env + (env.empty() ? "" : " ") + kKillAfter + kMemoryCap + "'" +
-                          TRUCKMPC_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const auto t0 = Clock::now();
-  const int status = std::system(cmd.c_str());
-  Outcome o;
-  o.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.out = readFile(out);
-  o.err = readFile(err);
-  return o;
+  return runCli(dir, args, env + (env.empty() ? "" : " ") + kKillAfter + kMemoryCap);
 }
 
 // A bad input: exit code 2, one line on stderr holding every one of `words`, fast.
@@ -88,21 +74,10 @@ void expectRejected(const Outcome& o, const std::vector<std::string>& words) {
   EXPECT_EQ(o.errLines(), 1) << o.err.substr(0, 300);
   EXPECT_LT(o.err.size(), 400u) << o.err.substr(0, 300);
   for (const auto& w : words) EXPECT_NE(o.err.find(w), std::string::npos) << w << ": " << o.err;
-  // One second is the contract; the slack is for a loaded CI machine.
-  EXPECT_LT(o.seconds, 2.0) << o.err;
+  // Within a second of CPU time (the command and its children): wall time on a shared machine
+  // measures the other jobs too.
+  EXPECT_LT(o.cpu_seconds, kCpuLimitS) << "wall " << o.seconds << " s; " << o.err;
 }
-
-// A short run (0.5 s = 10 control steps) on the bicycle plant.
-const char* const kShort = R"(name: short
-plants: [bicycle]
-duration_s: 0.5
-road:
-  type: straight
-  length_m: 100
-speed:
-  profile: constant
-  speed_mps: 10
-)";
 
 std::string scenarioWithRoad(const std::string& csv) {
   return "name: road\nplants: [bicycle]\nduration_s: 0.5\nroad: {type: csv, file: '" + csv +
@@ -160,7 +135,7 @@ void expectChildDiesWithParent(int sig) {
   fakeTools(dir, "import os, sys, time\nopen(" + q(pid_file + ".tmp") +
                      ", 'w').write(str(os.getpid()))\nos.rename(" + q(pid_file + ".tmp") + ", " +
                      q(pid_file) + ")\ntime.sleep(60)\n");
-  const std::string scenario = dir.write("short.yaml", kShort);
+  const std::string scenario = dir.write("short.yaml", kShortScenario);
   const std::string data = dir / "data", out = dir / "out";
   const pid_t parent = ::fork();
   ASSERT_GE(parent, 0);
@@ -311,13 +286,13 @@ TEST(BadQps, TruncatedFileIsNotSolved) {
 
 TEST(BadYaml, DuplicateKeyIsRejected) {
   TempDir dir;
-  const std::string file = dir.write("dup.yaml", std::string(kShort) + "duration_s: 30\n");
+  const std::string file = dir.write("dup.yaml", std::string(kShortScenario) + "duration_s: 30\n");
   expectRejected(cli(dir, "run " + q(file)), {"dup.yaml", "duplicate key 'duration_s'"});
 }
 
 TEST(BadYaml, DuplicateNestedKeyIsRejected) {
   TempDir dir;
-  std::string text = kShort;
+  std::string text = kShortScenario;
   text.replace(text.find("  length_m: 100"), 15, "  length_m: 100\n  length_m: 200");
   const std::string file = dir.write("dup.yaml", text);
   expectRejected(cli(dir, "run " + q(file)), {"dup.yaml", "duplicate key 'length_m'"});
@@ -325,8 +300,8 @@ TEST(BadYaml, DuplicateNestedKeyIsRejected) {
 
 TEST(BadYaml, DuplicateVariantNameIsRejected) {
   TempDir dir;
-  const std::string file =
-      dir.write("variants.yaml", std::string(kShort) + "variants:\n  - {name: a}\n  - {name: a}\n");
+  const std::string file = dir.write(
+      "variants.yaml", std::string(kShortScenario) + "variants:\n  - {name: a}\n  - {name: a}\n");
   expectRejected(cli(dir, "run " + q(file) + " --no-plots --out " + q(dir / "out")),
                  {"variants.yaml", "variants[1].name", "unique"});
   EXPECT_FALSE(fs::exists(dir / "out/a"));
@@ -334,7 +309,7 @@ TEST(BadYaml, DuplicateVariantNameIsRejected) {
 
 TEST(BadArguments, SeedOutOfRangeIsRejected) {
   TempDir dir;
-  const std::string file = dir.write("short.yaml", kShort);
+  const std::string file = dir.write("short.yaml", kShortScenario);
   for (const char* seed : {"1e23", "-1", "99999999999999999999", "0x10", "1.5"}) {
     SCOPED_TRACE(seed);
     const Outcome o =
@@ -414,7 +389,7 @@ TEST(Messages, NonStringKeyNamesTheFile) {
   TempDir dir;
   // A variant's key that is a list: merging it gave a bare "bad conversion".
   const std::string file =
-      dir.write("listkey.yaml", std::string(kShort) + "variants:\n  - {name: a, [k]: 1}\n");
+      dir.write("listkey.yaml", std::string(kShortScenario) + "variants:\n  - {name: a, [k]: 1}\n");
   const Outcome o = cli(dir, "run " + q(file) + " --no-plots --out " + q(dir / "out"));
   expectRejected(o, {"listkey.yaml", "key"});
   EXPECT_EQ(o.err.find("bad conversion"), std::string::npos) << o.err;
@@ -460,7 +435,7 @@ TEST(Messages, UnknownCommandListsTheCommands) {
 
 TEST(Outputs, UnwritableOutIsCheckedBeforeRunning) {
   TempDir dir;
-  const std::string file = dir.write("short.yaml", kShort);
+  const std::string file = dir.write("short.yaml", kShortScenario);
   dir.write("a_file", "x");
   const Outcome o = cli(dir, "run " + q(file) + " --no-plots --dump-qp " + q(dir / "qp") +
                                  " --out " + q(dir / "a_file/out"));
@@ -488,7 +463,7 @@ TEST(Outputs, WriteErrorsCarryTheSystemReason) {
 // change what a hard link to the old file sees.
 TEST(Outputs, DumpQpAndReferencesAreWrittenAtomically) {
   TempDir dir;
-  const std::string file = dir.write("short.yaml", kShort);
+  const std::string file = dir.write("short.yaml", kShortScenario);
   fs::create_directories(dir / "qp");
   fs::create_directories(dir / "refs");
   dir.write("qp/step_0000.QPS", "old");

@@ -6,6 +6,8 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
+#include "support/cli_runner.hpp"
+#include "support/short_scenario.hpp"
 #include "support/summary_keys.hpp"
 #include "support/temp_dir.hpp"
 
@@ -22,51 +24,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using truckmpc::testing::kShortScenario;
+using truckmpc::testing::Outcome;
+using truckmpc::testing::q;
+using truckmpc::testing::readFile;
+using truckmpc::testing::runCli;
 using truckmpc::testing::TempDir;
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-  int errLines() const { return static_cast<int>(std::count(err.begin(), err.end(), '\n')); }
-};
-
-// Runs `truckmpc <args>` with stdout and stderr captured in files of `dir`.
-Outcome cli(const TempDir& dir, const std::string& args) {
-  const std::string out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd =
-      std::string("'") + TRUCKMPC_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int status = std::system(cmd.c_str());
-  Outcome o;
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.out = readFile(out);
-  o.err = readFile(err);
-  return o;
-}
-
-std::string q(const std::string& s) {
-  return "'" + s + "'";
-}
-
 const std::string kScenarios = std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios/";
-
-// A short run (0.5 s = 10 control steps) on the bicycle plant.
-const char* const kShort = R"(name: short
-plants: [bicycle]
-duration_s: 0.5
-road:
-  type: straight
-  length_m: 100
-speed:
-  profile: constant
-  speed_mps: 10
-)";
 
 // Every summary.json file under `dir`.
 int countSummaries(const std::string& dir) {
@@ -80,8 +45,8 @@ int countSummaries(const std::string& dir) {
 TEST(Cli, RunWritesSummaryAndTrace) {
   TempDir dir;
   const std::string out = dir / "out";
-  const Outcome o = cli(dir, "run " + q(kScenarios + "straight.yaml") + " --plant bicycle --out " +
-                                 q(out) + " --no-plots");
+  const Outcome o = runCli(dir, "run " + q(kScenarios + "straight.yaml") +
+                                    " --plant bicycle --out " + q(out) + " --no-plots");
   ASSERT_EQ(o.code, 0) << o.err;
   ASSERT_TRUE(fs::exists(out + "/summary.json"));
   ASSERT_TRUE(fs::exists(out + "/trace.csv"));
@@ -113,7 +78,7 @@ TEST(Cli, MissingScenarioFile) {
   TempDir dir;
   const std::string out = dir / "out";
   const Outcome o =
-      cli(dir, "run " + q(dir / "no_such_scenario.yaml") + " --out " + q(out) + " --no-plots");
+      runCli(dir, "run " + q(dir / "no_such_scenario.yaml") + " --out " + q(out) + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("no_such_scenario.yaml"), std::string::npos) << o.err;
@@ -123,11 +88,11 @@ TEST(Cli, MissingScenarioFile) {
 
 TEST(Cli, BadScenarioField) {
   TempDir dir;
-  std::string text = kShort;
+  std::string text = kShortScenario;
   text.replace(text.find("duration_s: 0.5"), 15, "duration_s: ten");
   const std::string file = dir.write("bad.yaml", text);
   const std::string out = dir / "out";
-  const Outcome o = cli(dir, "run " + q(file) + " --out " + q(out) + " --no-plots");
+  const Outcome o = runCli(dir, "run " + q(file) + " --out " + q(out) + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("duration_s"), std::string::npos) << o.err;
@@ -136,10 +101,10 @@ TEST(Cli, BadScenarioField) {
 
 TEST(Cli, UnknownNestedKey) {
   TempDir dir;
-  std::string text = kShort;
+  std::string text = kShortScenario;
   text.replace(text.find("  length_m: 100"), 15, "  lenght_m: 100");
   const std::string file = dir.write("bad.yaml", text);
-  const Outcome o = cli(dir, "run " + q(file) + " --out " + q(dir / "out") + " --no-plots");
+  const Outcome o = runCli(dir, "run " + q(file) + " --out " + q(dir / "out") + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("road.l"), std::string::npos)
@@ -149,8 +114,8 @@ TEST(Cli, UnknownNestedKey) {
 TEST(Cli, MissingVariant) {
   TempDir dir;
   const Outcome o =
-      cli(dir, "run " + q(kScenarios + "noise.yaml") + " --variant sigma_9_seed_9 --out " +
-                   q(dir / "out") + " --no-plots");
+      runCli(dir, "run " + q(kScenarios + "noise.yaml") + " --variant sigma_9_seed_9 --out " +
+                      q(dir / "out") + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("sigma_9_seed_9"), std::string::npos) << o.err;
@@ -159,9 +124,9 @@ TEST(Cli, MissingVariant) {
 
 TEST(Cli, UnknownPlant) {
   TempDir dir;
-  const std::string file = dir.write("short.yaml", kShort);
+  const std::string file = dir.write("short.yaml", kShortScenario);
   const Outcome o =
-      cli(dir, "run " + q(file) + " --plant truck --out " + q(dir / "out") + " --no-plots");
+      runCli(dir, "run " + q(file) + " --plant truck --out " + q(dir / "out") + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_FALSE(o.err.empty());
   EXPECT_EQ(countSummaries(dir / "out"), 0);
@@ -169,9 +134,9 @@ TEST(Cli, UnknownPlant) {
 
 TEST(Cli, HorizonZero) {
   TempDir dir;
-  const std::string file = dir.write("short.yaml", kShort);
+  const std::string file = dir.write("short.yaml", kShortScenario);
   const Outcome o =
-      cli(dir, "run " + q(file) + " --horizon 0 --out " + q(dir / "out") + " --no-plots");
+      runCli(dir, "run " + q(file) + " --horizon 0 --out " + q(dir / "out") + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_FALSE(o.err.empty());
   EXPECT_EQ(countSummaries(dir / "out"), 0);
@@ -179,8 +144,8 @@ TEST(Cli, HorizonZero) {
 
 TEST(Cli, NoCommandIsAnError) {
   TempDir dir;
-  EXPECT_NE(cli(dir, "").code, 0);
-  EXPECT_NE(cli(dir, "no-such-command").code, 0);
+  EXPECT_NE(runCli(dir, "").code, 0);
+  EXPECT_NE(runCli(dir, "no-such-command").code, 0);
 }
 
 TEST(Cli, MalformedQpsFileNamesTheLine) {
@@ -188,7 +153,7 @@ TEST(Cli, MalformedQpsFileNamesTheLine) {
   // Line 4 is a ROWS line with three fields.
   const std::string file =
       dir.write("bad.QPS", "NAME bad\nROWS\n N obj\n L c1 extra\nCOLUMNS\nENDATA\n");
-  const Outcome o = cli(dir, "qp " + q(file));
+  const Outcome o = runCli(dir, "qp " + q(file));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("bad.QPS:4"), std::string::npos) << o.err;
@@ -197,7 +162,7 @@ TEST(Cli, MalformedQpsFileNamesTheLine) {
 
 TEST(Cli, MissingQpsFile) {
   TempDir dir;
-  const Outcome o = cli(dir, "qp " + q(dir / "none.QPS"));
+  const Outcome o = runCli(dir, "qp " + q(dir / "none.QPS"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("none.QPS"), std::string::npos) << o.err;
@@ -207,11 +172,11 @@ TEST(Cli, HelpExitsZero) {
   TempDir dir;
   for (const char* c :
        {"--help", "run --help", "suite --help", "qp --help", "references --help", "demo --help"}) {
-    const Outcome o = cli(dir, c);
+    const Outcome o = runCli(dir, c);
     EXPECT_EQ(o.code, 0) << c << ": " << o.err;
     EXPECT_FALSE(o.out.empty()) << c;
   }
-  const Outcome run = cli(dir, "run --help");
+  const Outcome run = runCli(dir, "run --help");
   for (const char* opt : {"--plant", "--horizon", "--seed", "--out", "--dump-qp"}) {
     EXPECT_NE(run.out.find(opt), std::string::npos) << opt;
   }
@@ -219,9 +184,9 @@ TEST(Cli, HelpExitsZero) {
 
 TEST(Cli, DumpQpWritesQpsFilesThatSolve) {
   TempDir dir;
-  const std::string file = dir.write("short.yaml", kShort);
+  const std::string file = dir.write("short.yaml", kShortScenario);
   const std::string qdir = dir / "qp";
-  const Outcome o = cli(
+  const Outcome o = runCli(
       dir, "run " + q(file) + " --out " + q(dir / "out") + " --dump-qp " + q(qdir) + " --no-plots");
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_TRUE(fs::exists(dir / "out/summary.json"));
@@ -232,7 +197,7 @@ TEST(Cli, DumpQpWritesQpsFilesThatSolve) {
   ASSERT_TRUE(fs::exists(qdir + "/step_0000.QPS"));
   EXPECT_TRUE(fs::exists(qdir + "/step_0009.QPS"));
   EXPECT_FALSE(fs::exists(qdir + "/step_0010.QPS"));
-  const Outcome s = cli(dir, "qp " + q(qdir + "/step_0000.QPS") + " --repeat 3");
+  const Outcome s = runCli(dir, "qp " + q(qdir + "/step_0000.QPS") + " --repeat 3");
   ASSERT_EQ(s.code, 0) << s.err;
   const nlohmann::json j = nlohmann::json::parse(s.out);
   EXPECT_EQ(j["status"], "solved");

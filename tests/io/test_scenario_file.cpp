@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include "support/short_scenario.hpp"
 #include "support/summary_keys.hpp"
 #include "support/temp_dir.hpp"
 
@@ -173,16 +174,8 @@ TEST(ScenarioOverrides, NoOverrideKeepsTheFilesValues) {
 // ---------------------------------------------------------------------------------------------
 // Bad files: std::invalid_argument naming the field.
 
-const char* const kGood = R"(name: tmp
-plants: [bicycle]
-duration_s: 1
-road:
-  type: straight
-  length_m: 100
-speed:
-  profile: constant
-  speed_mps: 10
-)";
+// The good base: the shortest valid scenario.
+const char* const kGood = truckmpc::testing::kShortScenario;
 
 // Replaces the first occurrence of `from` in the good file by `to`.
 std::string edit(const std::string& from, const std::string& to) {
@@ -215,7 +208,7 @@ TEST(BadScenario, TheGoodBaseLoads) {
   const auto f = loadScenarioFile(dir.write("good.yaml", kGood));
   ASSERT_EQ(f.runs.size(), 1u);
   EXPECT_EQ(f.runs[0].spec.plant, sim::PlantKind::kBicycle);
-  EXPECT_DOUBLE_EQ(f.runs[0].spec.duration_s, 1.0);
+  EXPECT_DOUBLE_EQ(f.runs[0].spec.duration_s, 0.5);
 }
 
 TEST(BadScenario, UnknownTopLevelKey) {
@@ -234,7 +227,7 @@ TEST(BadScenario, UnknownKeyInAVehicle) {
 }
 
 TEST(BadScenario, WrongType) {
-  expectRejected(edit("duration_s: 1", "duration_s: ten"), {"duration_s", "ten"});
+  expectRejected(edit("duration_s: 0.5", "duration_s: ten"), {"duration_s", "ten"});
 }
 
 TEST(BadScenario, WrongTypeOfAList) {
@@ -343,7 +336,7 @@ TEST(SummaryJson, HasTheIssuesKeys) {
                         "longitudinal_error_max_m"}) {
     EXPECT_TRUE(j["manoeuvre"].contains(k)) << k;
   }
-  EXPECT_EQ(j["scenario"], "tmp");
+  EXPECT_EQ(j["scenario"], "short");
   EXPECT_EQ(j["plant"], "bicycle");
   EXPECT_EQ(j["seed"], 1);
   // No vehicles: the gap is not a number, written as null (JSON has no NaN).
