@@ -35,6 +35,7 @@ using detail::rankOneUpdate;
 using detail::rawViolation;
 using detail::relativeViolation;
 using detail::rotatePair;
+using detail::rowSquaresOfProduct;
 using detail::scaledBounds;
 using detail::sumSquaresOfRows;
 using detail::upperSolve;
@@ -196,7 +197,6 @@ QpSolver::Workspace::Workspace(int n, int n_eq, int n_ineq, const QpSettings& se
   score_.setZero(n_ineq + n);
   metric_inv_.setConstant(n_ineq + n, -1.0);
   metric_y_.setZero(n);
-  metric_rows_.setZero(n_ineq);
   ones_.setOnes(n);
   warm_order_.assign(static_cast<std::size_t>(n + n_ineq), WarmEntry{});
   c_pattern_.assign(static_cast<std::size_t>(numColumnGroups(n)) * numRowBlocks(n_ineq), 1);
@@ -590,21 +590,12 @@ double QpSolver::Workspace::metricInverse(int k) noexcept {
 }
 
 // metric_inv_ of every row of C: ||L^{-1} n||^2 = n' (H + rho I)^{-1} n = ||J' n||^2 for any J
-// with J J' = (H + rho I)^{-1}, so the rows of C J are summed in squares column by column of J
-// (the first j + 1 entries of column j while J = L^{-T} is upper triangular), skipping the zero
-// blocks of C.
+// with J J' = (H + rho I)^{-1}, so it is the row sum of squares of C J (J = L^{-T} is upper
+// triangular until a constraint is added), scaled by the row scale squared.
 void QpSolver::Workspace::metricOfAllRows() noexcept {
-  const int n = n_, m = n_ineq_;
   double* norm2 = metric_inv_.data();
-  double* t = metric_rows_.data();
-  for (int i = 0; i < m; ++i) norm2[i] = 0.0;
-  for (int j = 0; j < n; ++j) {
-    const int len = j_is_inverse_ ? j + 1 : n;
-    gemvBlockSparse(problem_->C.data(), m, len, c_pattern_.data(),
-                    J_.data() + static_cast<Eigen::Index>(j) * n, t);
-    for (int i = 0; i < m; ++i) norm2[i] += t[i] * t[i];
-  }
-  for (int i = 0; i < m; ++i) {
+  rowSquaresOfProduct(problem_->C.data(), n_ineq_, n_, J_.data(), n_, j_is_inverse_, norm2);
+  for (int i = 0; i < n_ineq_; ++i) {
     const double v = norm2[i] * row_scale_[i] * row_scale_[i];
     norm2[i] = v > 0.0 && std::isfinite(v) ? 1.0 / std::sqrt(v) : 1.0;
   }

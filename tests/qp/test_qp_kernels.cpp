@@ -54,17 +54,18 @@ struct Kernels {
   decltype(&detail::sumSquaresOfRows) sumSquaresOfRows;
   decltype(&detail::gemvBlockSparse) gemvBlockSparse;
   decltype(&detail::inverseRootsOrZero) inverseRootsOrZero;
+  decltype(&detail::rowSquaresOfProduct) rowSquaresOfProduct;
   decltype(&detail::upperSolve) upperSolve;
   decltype(&detail::rotatePair) rotatePair;
 };
 
-#define TRUCKMPC_KERNELS_OF(ns)                                                                \
-  Kernels {                                                                                    \
-    &ns::gemvColumnMajor, &ns::gemvSparseX, &ns::gemvTransposedRuns, &ns::rankOneUpdate,       \
-        &ns::gemvTransposed, &ns::violationScores, &ns::rawViolation, &ns::relativeViolation,  \
-        &ns::scaledBounds, &ns::choleskyKernel, &ns::inverseTransposeKernel,                   \
-        &ns::sumSquaresOfRows, &ns::gemvBlockSparse, &ns::inverseRootsOrZero, &ns::upperSolve, \
-        &ns::rotatePair                                                                        \
+#define TRUCKMPC_KERNELS_OF(ns)                                                               \
+  Kernels {                                                                                   \
+    &ns::gemvColumnMajor, &ns::gemvSparseX, &ns::gemvTransposedRuns, &ns::rankOneUpdate,      \
+        &ns::gemvTransposed, &ns::violationScores, &ns::rawViolation, &ns::relativeViolation, \
+        &ns::scaledBounds, &ns::choleskyKernel, &ns::inverseTransposeKernel,                  \
+        &ns::sumSquaresOfRows, &ns::gemvBlockSparse, &ns::inverseRootsOrZero,                 \
+        &ns::rowSquaresOfProduct, &ns::upperSolve, &ns::rotatePair                            \
   }
 
 struct Variant {
@@ -241,6 +242,17 @@ TEST(QpKernels, FactorisationsAndRotationsAgree) {
       kScalar.inverseTransposeKernel(l0.data(), n, coef.data(), j0.data());
       k.inverseTransposeKernel(l0.data(), n, coef.data(), j1.data());
       expectClose(j0, j1, n * n, "inverseTransposeKernel " + at);
+      // Row sums of squares of C L^{-T} (triangular) and of C times a full matrix.
+      for (int rows : kSizes) {
+        const Vec c = randomVec(rng, rows * n, 0.3), full = randomVec(rng, n * n);
+        for (const bool upper : {true, false}) {
+          Vec o0(rows), o1(rows);
+          const double* b = upper ? j0.data() : full.data();
+          kScalar.rowSquaresOfProduct(c.data(), rows, n, b, n, upper, o0.data());
+          k.rowSquaresOfProduct(c.data(), rows, n, b, n, upper, o1.data());
+          expectClose(o0, o1, rows, "rowSquaresOfProduct " + at + " rows " + std::to_string(rows));
+        }
+      }
       Vec b0 = randomVec(rng, n), b1 = b0;
       kScalar.upperSolve(j0.data(), n, n, b0.data());
       k.upperSolve(j0.data(), n, n, b1.data());

@@ -66,6 +66,10 @@ void sumSquaresOfRows(const double* a, int rows, int cols, double* out,
 /// leading cols columns of the matrix it was computed for).
 void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* pattern,
                      const double* x, double* y) noexcept;
+/// out[i] = sum_j (A B)(i, j)^2 for A rows x inner, B inner x cols (column-major); with `upper`
+/// B is upper triangular (column j read in rows 0..j, zeros below the diagonal).
+void rowSquaresOfProduct(const double* a, int rows, int inner, const double* b, int cols,
+                         bool upper, double* out) noexcept;
 /// v[i] <- 1 / sqrt(v[i]) (0 for v[i] == 0); false when an entry is not finite.
 bool inverseRootsOrZero(double* v, int len) noexcept;
 /// b <- R^{-1} b for the leading q x q block of the upper-triangular R (leading dimension ld).

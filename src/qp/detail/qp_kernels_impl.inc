@@ -346,8 +346,8 @@ bool scaledBounds(const double* __restrict l, const double* __restrict u,
     bad |= static_cast<int>(li == kInf) | static_cast<int>(ui == -kInf);  // x >= +inf, x <= -inf
     bad |= static_cast<int>(zero_row & ((has_lo & (li > tol)) | (has_hi & (ui < -tol))));
     const double ls = li * s, us = ui * s;  // computed unconditionally: plain selects
-    const double lo_i = has_lo & !zero_row ? ls : -kInf;
-    const double hi_i = has_hi & !zero_row ? us : kInf;
+    const double lo_i = (has_lo & !zero_row) ? ls : -kInf;
+    const double hi_i = (has_hi & !zero_row) ? us : kInf;
     const double alo = std::abs(lo_i), ahi = std::abs(hi_i);
     lo[i] = lo_i;
     hi[i] = hi_i;
@@ -374,15 +374,15 @@ bool choleskyKernel(const double* h, int n, double shift, double pivot_floor,
       for (int t = 0; t < len; ++t) lj[i + t] = hj[i + t] - acc[t];
       i += len;
     };
-    for (; i + 16 <= n;) {
+    while (i + 16 <= n) {
       combineColumns<16>(l, ld, coef, 0, j, i, acc);
       subtract(16);
     }
-    for (; i + 4 <= n;) {
+    while (i + 4 <= n) {
       combineColumns<4>(l, ld, coef, 0, j, i, acc);
       subtract(4);
     }
-    for (; i < n;) {
+    while (i < n) {
       combineColumns<1>(l, ld, coef, 0, j, i, acc);
       subtract(1);
     }
@@ -414,15 +414,15 @@ void inverseTransposeKernel(const double* l, int n, double* __restrict coef,
       for (int t = 0; t < len; ++t) ci[r + t] = -inv * acc[t];
       r += len;
     };
-    for (; r + 16 <= i;) {
+    while (r + 16 <= i) {
       combineColumns<16>(j0, ld, coef, r, i, r, acc);
       scale(16);
     }
-    for (; r + 4 <= i;) {
+    while (r + 4 <= i) {
       combineColumns<4>(j0, ld, coef, r, i, r, acc);
       scale(4);
     }
-    for (; r < i;) {
+    while (r < i) {
       combineColumns<1>(j0, ld, coef, r, i, r, acc);
       scale(1);
     }
@@ -519,6 +519,59 @@ void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* __
           for (int i = i0; i < i1; ++i) y[i] += col[i] * xc;
         }
       }
+    }
+  }
+}
+
+// out[i] = sum_j (A B)(i, j)^2 for a column-major rows x inner matrix A and inner x cols matrix
+// B (leading dimensions rows and inner); with `upper`, B is upper triangular and column j of B
+// is read in its rows 0..j only (rows j+1..j+3 of a block of four columns must hold zeros). Four
+// columns of A B at a time, four rows held in registers: each entry of A is loaded once per
+// block of columns.
+TRUCKMPC_QP_MULTIVERSION
+void rowSquaresOfProduct(const double* a, int rows, int inner, const double* b, int cols,
+                         bool upper, double* __restrict out) noexcept {
+  const auto lda = static_cast<std::ptrdiff_t>(rows), ldb = static_cast<std::ptrdiff_t>(inner);
+  for (int i = 0; i < rows; ++i) out[i] = 0.0;
+  const int rows4 = rows & ~3;
+  int j = 0;
+  for (; j + 4 <= cols; j += 4) {
+    const int kend = upper ? std::min(inner, j + 4) : inner;
+    const double* b0 = b + j * ldb;
+    const double* b1 = b0 + ldb;
+    const double* b2 = b1 + ldb;
+    const double* b3 = b2 + ldb;
+    for (int i = 0; i < rows4; i += 4) {
+      Vec4 t0 = TRUCKMPC_SPLAT4(0.0), t1 = t0, t2 = t0, t3 = t0;
+      for (int k = 0; k < kend; ++k) {
+        const Vec4 av = TRUCKMPC_LOAD4(a + k * lda + i);
+        t0 += av * TRUCKMPC_SPLAT4(b0[k]);
+        t1 += av * TRUCKMPC_SPLAT4(b1[k]);
+        t2 += av * TRUCKMPC_SPLAT4(b2[k]);
+        t3 += av * TRUCKMPC_SPLAT4(b3[k]);
+      }
+      TRUCKMPC_STORE4(out + i,
+                      TRUCKMPC_LOAD4(out + i) + ((t0 * t0 + t1 * t1) + (t2 * t2 + t3 * t3)));
+    }
+    for (int i = rows4; i < rows; ++i) {
+      double t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0;
+      for (int k = 0; k < kend; ++k) {
+        const double av = a[k * lda + i];
+        t0 += av * b0[k];
+        t1 += av * b1[k];
+        t2 += av * b2[k];
+        t3 += av * b3[k];
+      }
+      out[i] += (t0 * t0 + t1 * t1) + (t2 * t2 + t3 * t3);
+    }
+  }
+  for (; j < cols; ++j) {
+    const int kend = upper ? std::min(inner, j + 1) : inner;
+    const double* bj = b + j * ldb;
+    for (int i = 0; i < rows; ++i) {
+      double t = 0.0;
+      for (int k = 0; k < kend; ++k) t += a[k * lda + i] * bj[k];
+      out[i] += t * t;
     }
   }
 }

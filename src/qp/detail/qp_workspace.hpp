@@ -76,7 +76,6 @@ struct QpSolver::Workspace {
   Eigen::VectorXd score_;                 // violation of each row and bound in the last scan
   Eigen::VectorXd metric_inv_;   // 1 / ||L^{-1} n|| per row and bound, -1 if not yet computed
   Eigen::VectorXd metric_y_;     // scratch of metricInverse
-  Eigen::VectorXd metric_rows_;  // scratch of metricOfAllRows
   Eigen::VectorXd ones_;         // n ones: the "row scale" of the bounds
   struct WarmEntry {
     int first = 0;  // index of the first nonzero of the normal
