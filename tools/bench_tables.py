@@ -123,6 +123,33 @@ def qp_table(medians):
                   f"cold, LTI sequence [{u}]", "iterations cold / warm / same-H"], rows)
 
 
+def traffic_table(medians):
+    """The controller's follow-a-slower-vehicle QPs (BM_ColdTraffic, BM_WarmTraffic)."""
+    rows = []
+    for family, what in (("BM_ColdTraffic", "cold"), ("BM_WarmTraffic", "warm")):
+        e = next((v for k, v in medians.items() if re.fullmatch(family + r"(/manual_time)?", k)),
+                 None)
+        if e is None:
+            continue
+        u = "µs" if e["time_unit"] == "us" else e["time_unit"]
+        rows.append([what, f"{num(e['real_time'])} {u}", num(e.get("qp_iterations"), 1),
+                     num(e.get("additions"), 1), num(e.get("removals"), 1),
+                     num(e.get("active"), 1)])
+    if not rows:
+        return ""
+    return ("The controller's own QPs of `scenarios/follow_slower.yaml` (tests/data/traffic_qps/: "
+            "n = 43, m = 362, distance rows active): cold over the 8 files, warm for the second "
+            "step of each pair from the first one's working set. Means per solve; additions and "
+            "removals of a cold solve (a warm solve's working set is added without counting).\n\n"
+            + table(["traffic QPs", "solve time", "active-set changes", "additions", "removals",
+                     "active at the end"], rows))
+
+
+def qp_tables(medians):
+    traffic = traffic_table(medians)
+    return qp_table(medians) + ("\n\n" + traffic if traffic else "")
+
+
 def mpc_table(medians):
     rows = []
     for name, e in medians.items():
@@ -227,7 +254,7 @@ def main():
                      "Condensed LTV-MPC QP of a 6-state, 2-input truck model; n = 2H + 6, "
                      "m = 14H rows (see docs/qp_solver.md, Benchmark). Solve time only (manual "
                      "steady-clock timing); iterations are the mean per solve. Targets at "
-                     "H = 18: warm ≤ 25 µs, cold ≤ 75 µs.", qp_table),
+                     "H = 18: warm ≤ 25 µs, cold ≤ 75 µs.", qp_tables),
         "bench_mpc": ("Whole control step (`bench/bench_mpc.cpp`)",
                       "Linearise, condense, constraints, solve, in a closed loop on the bicycle "
                       "plant (the analogue of thesis figure 5.2); the counters are the medians over "
