@@ -29,6 +29,7 @@ using detail::gemvTransposedRuns;
 using detail::inverseRootsOrZero;
 using detail::inverseTransposeKernel;
 using detail::kRowBlock;
+using detail::maxProduct;
 using detail::numColumnGroups;
 using detail::numRowBlocks;
 using detail::rankOneUpdate;
@@ -195,8 +196,9 @@ QpSolver::Workspace::Workspace(int n, int n_eq, int n_ineq, const QpSettings& se
   hi_tol_.setZero(n_ineq + n);
   inactive_.setOnes(n_ineq + n);
   score_.setZero(n_ineq + n);
-  metric_inv_.setConstant(n_ineq + n, -1.0);
+  metric_inv_.setConstant(n_ineq + n, kInf);
   metric_y_.setZero(n);
+  metric_rows_.setZero(n_ineq);
   ones_.setOnes(n);
   warm_order_.assign(static_cast<std::size_t>(n + n_ineq), WarmEntry{});
   c_pattern_.assign(static_cast<std::size_t>(numColumnGroups(n)) * numRowBlocks(n_ineq), 1);
@@ -566,7 +568,7 @@ bool QpSolver::Workspace::equalitiesConsistent() const noexcept {
 // substitution from the first nonzero of n, column by column of L (contiguous AXPYs).
 double QpSolver::Workspace::metricInverse(int k) noexcept {
   double& cached = metric_inv_[k];
-  if (cached >= 0.0) return cached;
+  if (cached < kInf) return cached;
   const int n = n_;
   double* y = metric_y_.data();
   int first = 0;
@@ -589,15 +591,19 @@ double QpSolver::Workspace::metricInverse(int k) noexcept {
   return cached;
 }
 
-// metric_inv_ of every row of C: ||L^{-1} n||^2 = n' (H + rho I)^{-1} n = ||J' n||^2 for any J
-// with J J' = (H + rho I)^{-1}, so it is the row sum of squares of C J (J = L^{-T} is upper
-// triangular until a constraint is added), scaled by the row scale squared.
-void QpSolver::Workspace::metricOfAllRows() noexcept {
-  double* norm2 = metric_inv_.data();
-  rowSquaresOfProduct(problem_->C.data(), n_ineq_, n_, J_.data(), n_, j_is_inverse_, norm2);
+// metric_inv_ of the violated rows of C (score > 0; in blocks of four rows): ||L^{-1} n||^2 =
+// n' (H + rho I)^{-1} n = ||J' n||^2 for any J with J J' = (H + rho I)^{-1}, so it is the row sum
+// of squares of C J (J = L^{-T} is upper triangular until a constraint is added, and the zero
+// blocks of C are skipped), times the row scale squared.
+void QpSolver::Workspace::metricOfViolatedRows(const double* score) noexcept {
+  double* norm2 = metric_rows_.data();
+  for (int i = 0; i < n_ineq_; ++i) norm2[i] = -1.0;
+  rowSquaresOfProduct(problem_->C.data(), n_ineq_, n_, J_.data(), n_, j_is_inverse_,
+                      c_pattern_.data(), score, norm2);
   for (int i = 0; i < n_ineq_; ++i) {
+    if (norm2[i] < 0.0) continue;
     const double v = norm2[i] * row_scale_[i] * row_scale_[i];
-    norm2[i] = v > 0.0 && std::isfinite(v) ? 1.0 / std::sqrt(v) : 1.0;
+    metric_inv_[i] = v > 0.0 && std::isfinite(v) ? 1.0 / std::sqrt(v) : 1.0;
   }
 }
 
@@ -609,20 +615,27 @@ void QpSolver::Workspace::metricOfAllRows() noexcept {
 // makes cheap first and removes them again later (95 against 41 active-set changes,
 // docs/qp_solver.md). Ties go to the lowest index.
 int QpSolver::Workspace::mostViolatedInMetric(const double* score) noexcept {
-  // Many rows without a cached metric (a cold start: about half the rows are violated at the
-  // unconstrained minimiser): all of them at once, as C J in vectorised column sweeps.
-  int missing = 0;
-  for (int k = 0; k < n_ineq_; ++k) missing += score[k] > 0.0 && metric_inv_[k] < 0.0 ? 1 : 0;
-  if (missing > 0 && 8 * missing >= n_ineq_) metricOfAllRows();
-  int best = -1;
-  double best_w = 0.0;
-  for (int k = 0; k < n_ineq_ + n_; ++k) {
-    if (!(score[k] > 0.0)) continue;
-    const double w = score[k] * metricInverse(k);
-    if (best < 0 || w > best_w) {
-      best = k;
-      best_w = w;
+  const int total = n_ineq_ + n_;
+  double* metric = metric_inv_.data();
+  // An uncached metric is +inf: score * metric is +inf for a violated constraint without one,
+  // 0 or NaN (ignored by maxProduct) for one that is not violated.
+  double best_w = maxProduct(score, metric, total);
+  if (best_w == kInf) {
+    // Many violated rows without a metric (a cold start: about half the rows are violated at
+    // the unconstrained minimiser): those at once, in vectorised sweeps; the rest one by one.
+    int missing = 0;
+    for (int k = 0; k < n_ineq_; ++k) missing += score[k] > 0.0 && metric[k] == kInf ? 1 : 0;
+    if (missing > 0 && 8 * missing >= n_ineq_) metricOfViolatedRows(score);
+    for (int k = 0; k < total; ++k) {
+      if (score[k] > 0.0 && metric[k] == kInf) metricInverse(k);
     }
+    best_w = maxProduct(score, metric, total);
+  }
+  int best = 0;
+  if (best_w > 0.0) {
+    while (!(score[best] * metric[best] == best_w)) ++best;
+  } else {  // not reached: some score is > 0 and every metric is > 0
+    while (!(score[best] > 0.0)) ++best;
   }
   return best;
 }
@@ -819,7 +832,7 @@ const QpResult& QpSolver::Workspace::run(const QpProblem& p, const WorkingSet* w
     active_valid_ = false;
     if (new_c && !scaleRows(p)) return reject(QpStatus::kInvalidInput);
     if (new_h && !factorHessian(p)) return reject(QpStatus::kInvalidInput);
-    metric_inv_.setConstant(-1.0);  // recomputed on demand
+    metric_inv_.setConstant(kInf);  // recomputed on demand
     factor_valid_ = true;
     if (check_unchanged_) storeChecksums(p);
   }

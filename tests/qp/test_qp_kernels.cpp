@@ -47,6 +47,7 @@ struct Kernels {
   decltype(&detail::gemvTransposed) gemvTransposed;
   decltype(&detail::violationScores) violationScores;
   decltype(&detail::rawViolation) rawViolation;
+  decltype(&detail::maxProduct) maxProduct;
   decltype(&detail::relativeViolation) relativeViolation;
   decltype(&detail::scaledBounds) scaledBounds;
   decltype(&detail::choleskyKernel) choleskyKernel;
@@ -59,13 +60,13 @@ struct Kernels {
   decltype(&detail::rotatePair) rotatePair;
 };
 
-#define TRUCKMPC_KERNELS_OF(ns)                                                               \
-  Kernels {                                                                                   \
-    &ns::gemvColumnMajor, &ns::gemvSparseX, &ns::gemvTransposedRuns, &ns::rankOneUpdate,      \
-        &ns::gemvTransposed, &ns::violationScores, &ns::rawViolation, &ns::relativeViolation, \
-        &ns::scaledBounds, &ns::choleskyKernel, &ns::inverseTransposeKernel,                  \
-        &ns::sumSquaresOfRows, &ns::gemvBlockSparse, &ns::inverseRootsOrZero,                 \
-        &ns::rowSquaresOfProduct, &ns::upperSolve, &ns::rotatePair                            \
+#define TRUCKMPC_KERNELS_OF(ns)                                                             \
+  Kernels {                                                                                 \
+    &ns::gemvColumnMajor, &ns::gemvSparseX, &ns::gemvTransposedRuns, &ns::rankOneUpdate,    \
+        &ns::gemvTransposed, &ns::violationScores, &ns::rawViolation, &ns::maxProduct,      \
+        &ns::relativeViolation, &ns::scaledBounds, &ns::choleskyKernel,                     \
+        &ns::inverseTransposeKernel, &ns::sumSquaresOfRows, &ns::gemvBlockSparse,           \
+        &ns::inverseRootsOrZero, &ns::rowSquaresOfProduct, &ns::upperSolve, &ns::rotatePair \
   }
 
 struct Variant {
@@ -216,6 +217,11 @@ TEST(QpKernels, ViolationScansAgree) {
       expectCloseScalar(kScalar.rawViolation(v.data(), scale.data(), lo0.data(), hi0.data(), len),
                         k.rawViolation(v.data(), scale.data(), lo0.data(), hi0.data(), len),
                         "rawViolation " + at);
+      expectCloseScalar(kScalar.maxProduct(v.data(), scale.data(), len),
+                        k.maxProduct(v.data(), scale.data(), len), "maxProduct " + at);
+      double plain = 0.0;
+      for (int i = 0; i < len; ++i) plain = std::max(plain, v[i] * scale[i]);
+      EXPECT_EQ(kScalar.maxProduct(v.data(), scale.data(), len), plain) << at;
       expectCloseScalar(
           kScalar.relativeViolation(v.data(), scale.data(), lo0.data(), hi0.data(), len, s0.data()),
           k.relativeViolation(v.data(), scale.data(), lo0.data(), hi0.data(), len, s1.data()),
@@ -242,15 +248,48 @@ TEST(QpKernels, FactorisationsAndRotationsAgree) {
       kScalar.inverseTransposeKernel(l0.data(), n, coef.data(), j0.data());
       k.inverseTransposeKernel(l0.data(), n, coef.data(), j1.data());
       expectClose(j0, j1, n * n, "inverseTransposeKernel " + at);
-      // Row sums of squares of C L^{-T} (triangular) and of C times a full matrix.
+      // Row sums of squares of C L^{-T} (triangular) and of C times a full matrix, with C's zero
+      // blocks skipped and only the rows with need > 0 (by blocks of four) written; against the
+      // plain triple loop too.
       for (int rows : kSizes) {
-        const Vec c = randomVec(rng, rows * n, 0.3), full = randomVec(rng, n * n);
+        Vec c = randomVec(rng, rows * n, 0.3);
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < rows; ++i)
+            if ((i / detail::kRowBlock + j / 4) % 3 == 1) c[i + j * rows] = 0.0;
+        std::vector<std::uint8_t> pattern(static_cast<std::size_t>(detail::numColumnGroups(n)) *
+                                          detail::numRowBlocks(rows));
+        Vec sq(rows);
+        kScalar.sumSquaresOfRows(c.data(), rows, n, sq.data(), pattern.data());
+        const Vec full = randomVec(rng, n * n), need = randomVec(rng, rows, 0.5);
         for (const bool upper : {true, false}) {
-          Vec o0(rows), o1(rows);
           const double* b = upper ? j0.data() : full.data();
-          kScalar.rowSquaresOfProduct(c.data(), rows, n, b, n, upper, o0.data());
-          k.rowSquaresOfProduct(c.data(), rows, n, b, n, upper, o1.data());
-          expectClose(o0, o1, rows, "rowSquaresOfProduct " + at + " rows " + std::to_string(rows));
+          Vec ref(rows, 0.0);
+          for (int i = 0; i < rows; ++i)
+            for (int j = 0; j < n; ++j) {
+              double t = 0.0;
+              for (int q = 0; q < n; ++q) t += c[i + q * rows] * b[q + j * n];
+              ref[i] += t * t;
+            }
+          for (const bool masked : {false, true}) {
+            Vec o0(rows, -1.0), o1(rows, -1.0);
+            const double* nd = masked ? need.data() : nullptr;
+            kScalar.rowSquaresOfProduct(c.data(), rows, n, b, n, upper, pattern.data(), nd,
+                                        o0.data());
+            k.rowSquaresOfProduct(c.data(), rows, n, b, n, upper, pattern.data(), nd, o1.data());
+            const std::string what = "rowSquaresOfProduct " + at + " rows " + std::to_string(rows) +
+                                     (masked ? " masked" : "");
+            expectClose(o0, o1, rows, what);
+            for (int i = 0; i < rows; ++i) {
+              const int b4 = i < (rows & ~3) ? i & ~3 : i, e4 = i < (rows & ~3) ? b4 + 4 : i + 1;
+              bool wanted = !masked;
+              for (int t = b4; t < e4; ++t) wanted = wanted || need[t] > 0.0;
+              if (wanted)
+                EXPECT_NEAR(o0[i], ref[i], 1e-12 * std::max(1.0, ref[i]))
+                    << what << " [" << i << "]";
+              else
+                EXPECT_EQ(o0[i], -1.0) << what << " [" << i << "] written";
+            }
+          }
         }
       }
       Vec b0 = randomVec(rng, n), b1 = b0;

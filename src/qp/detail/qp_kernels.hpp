@@ -45,6 +45,8 @@ double violationScores(const double* v, const double* scale, const double* lo, c
 /// The largest violation of lo[i] <= v[i] scale[i] <= hi[i], not divided by the bound (0 if none).
 double rawViolation(const double* v, const double* scale, const double* lo, const double* hi,
                     int len) noexcept;
+/// max(0, max_i a[i] b[i]).
+double maxProduct(const double* a, const double* b, int len) noexcept;
 /// The largest violation of lo[i] <= v[i] scale[i] <= hi[i], each divided by max(1, |bound|).
 double relativeViolation(const double* v, const double* scale, const double* lo, const double* hi,
                          int len, double* scratch) noexcept;
@@ -67,9 +69,12 @@ void sumSquaresOfRows(const double* a, int rows, int cols, double* out,
 void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* pattern,
                      const double* x, double* y) noexcept;
 /// out[i] = sum_j (A B)(i, j)^2 for A rows x inner, B inner x cols (column-major); with `upper`
-/// B is upper triangular (column j read in rows 0..j, zeros below the diagonal).
+/// B is upper triangular (column j read in rows 0..j, zeros below the diagonal). pattern (may be
+/// null): the block pattern of A (sumSquaresOfRows), whose zero blocks are skipped; need (may be
+/// null): only blocks of four rows (and tail rows) holding a need[i] > 0 are written.
 void rowSquaresOfProduct(const double* a, int rows, int inner, const double* b, int cols,
-                         bool upper, double* out) noexcept;
+                         bool upper, const std::uint8_t* pattern, const double* need,
+                         double* out) noexcept;
 /// v[i] <- 1 / sqrt(v[i]) (0 for v[i] == 0); false when an entry is not finite.
 bool inverseRootsOrZero(double* v, int len) noexcept;
 /// b <- R^{-1} b for the leading q x q block of the upper-triangular R (leading dimension ld).

@@ -301,6 +301,21 @@ double rawViolation(const double* __restrict v, const double* __restrict scale,
   return any;
 }
 
+// max(0, max_i a[i] b[i]), in explicit vectors (GCC does not vectorise a ?: max reduction
+// without -ffinite-math-only).
+TRUCKMPC_QP_MULTIVERSION
+double maxProduct(const double* __restrict a, const double* __restrict b, int len) noexcept {
+  Vec4 best4 = TRUCKMPC_SPLAT4(0.0);
+  int i = 0;
+  for (; i + 4 <= len; i += 4) {
+    const Vec4 p4 = TRUCKMPC_LOAD4(a + i) * TRUCKMPC_LOAD4(b + i);
+    best4 = TRUCKMPC_MAX4(p4, best4);
+  }
+  double best = std::max(std::max(best4[0], best4[1]), std::max(best4[2], best4[3]));
+  for (; i < len; ++i) best = std::max(best, a[i] * b[i]);
+  return best;
+}
+
 // The largest violation of lo[i] <= v[i] * scale[i] <= hi[i], each divided by max(1, |bound|)
 // (0 when none is violated; infinite bounds are no constraint). Branch-free, so that it
 // vectorises: the quotient is computed unconditionally and selected only for a violation.
@@ -527,52 +542,70 @@ void gemvBlockSparse(const double* a, int rows, int cols, const std::uint8_t* __
 // B (leading dimensions rows and inner); with `upper`, B is upper triangular and column j of B
 // is read in its rows 0..j only (rows j+1..j+3 of a block of four columns must hold zeros). Four
 // columns of A B at a time, four rows held in registers: each entry of A is loaded once per
-// block of columns.
+// block of columns. When `pattern` is not null (the block pattern of A from sumSquaresOfRows),
+// its zero blocks are skipped; when `need` is not null, only the blocks of four rows (and the
+// tail rows) with some need[i] > 0 are computed, the other entries of out are left as they are.
 TRUCKMPC_QP_MULTIVERSION
 void rowSquaresOfProduct(const double* a, int rows, int inner, const double* b, int cols,
-                         bool upper, double* __restrict out) noexcept {
+                         bool upper, const std::uint8_t* __restrict pattern,
+                         const double* __restrict need, double* __restrict out) noexcept {
   const auto lda = static_cast<std::ptrdiff_t>(rows), ldb = static_cast<std::ptrdiff_t>(inner);
-  for (int i = 0; i < rows; ++i) out[i] = 0.0;
+  const int blocks = detail::numRowBlocks(rows);
   const int rows4 = rows & ~3;
-  int j = 0;
-  for (; j + 4 <= cols; j += 4) {
-    const int kend = upper ? std::min(inner, j + 4) : inner;
-    const double* b0 = b + j * ldb;
-    const double* b1 = b0 + ldb;
-    const double* b2 = b1 + ldb;
-    const double* b3 = b2 + ldb;
-    for (int i = 0; i < rows4; i += 4) {
+  auto wanted = [&](int i0, int i1) {
+    if (need == nullptr) return true;
+    bool any = false;
+    for (int i = i0; i < i1; ++i) any = any || need[i] > 0.0;
+    return any;
+  };
+  // Whether the entries of A in rows of block i / kRowBlock, columns 4g..4g+3, can be nonzero.
+  auto live = [&](int g, int i) {
+    return pattern == nullptr || pattern[g * blocks + i / detail::kRowBlock] != 0;
+  };
+  for (int i = 0; i < rows4; i += 4) {
+    if (!wanted(i, i + 4)) continue;
+    Vec4 sum = TRUCKMPC_SPLAT4(0.0);
+    int j = 0;
+    for (; j + 4 <= cols; j += 4) {
+      const int kend = upper ? std::min(inner, j + 4) : inner;
+      const double* b0 = b + j * ldb;
+      const double* b1 = b0 + ldb;
+      const double* b2 = b1 + ldb;
+      const double* b3 = b2 + ldb;
       Vec4 t0 = TRUCKMPC_SPLAT4(0.0), t1 = t0, t2 = t0, t3 = t0;
-      for (int k = 0; k < kend; ++k) {
-        const Vec4 av = TRUCKMPC_LOAD4(a + k * lda + i);
-        t0 += av * TRUCKMPC_SPLAT4(b0[k]);
-        t1 += av * TRUCKMPC_SPLAT4(b1[k]);
-        t2 += av * TRUCKMPC_SPLAT4(b2[k]);
-        t3 += av * TRUCKMPC_SPLAT4(b3[k]);
+      for (int k0 = 0; k0 < kend; k0 += 4) {
+        if (!live(k0 / 4, i)) continue;
+        const int k1 = std::min(kend, k0 + 4);
+        for (int k = k0; k < k1; ++k) {
+          const Vec4 av = TRUCKMPC_LOAD4(a + k * lda + i);
+          t0 += av * TRUCKMPC_SPLAT4(b0[k]);
+          t1 += av * TRUCKMPC_SPLAT4(b1[k]);
+          t2 += av * TRUCKMPC_SPLAT4(b2[k]);
+          t3 += av * TRUCKMPC_SPLAT4(b3[k]);
+        }
       }
-      TRUCKMPC_STORE4(out + i,
-                      TRUCKMPC_LOAD4(out + i) + ((t0 * t0 + t1 * t1) + (t2 * t2 + t3 * t3)));
+      sum += (t0 * t0 + t1 * t1) + (t2 * t2 + t3 * t3);
     }
-    for (int i = rows4; i < rows; ++i) {
-      double t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0;
-      for (int k = 0; k < kend; ++k) {
-        const double av = a[k * lda + i];
-        t0 += av * b0[k];
-        t1 += av * b1[k];
-        t2 += av * b2[k];
-        t3 += av * b3[k];
-      }
-      out[i] += (t0 * t0 + t1 * t1) + (t2 * t2 + t3 * t3);
+    for (; j < cols; ++j) {
+      const int kend = upper ? std::min(inner, j + 1) : inner;
+      const double* bj = b + j * ldb;
+      Vec4 t = TRUCKMPC_SPLAT4(0.0);
+      for (int k = 0; k < kend; ++k) t += TRUCKMPC_LOAD4(a + k * lda + i) * TRUCKMPC_SPLAT4(bj[k]);
+      sum += t * t;
     }
+    TRUCKMPC_STORE4(out + i, sum);
   }
-  for (; j < cols; ++j) {
-    const int kend = upper ? std::min(inner, j + 1) : inner;
-    const double* bj = b + j * ldb;
-    for (int i = 0; i < rows; ++i) {
+  for (int i = rows4; i < rows; ++i) {
+    if (!wanted(i, i + 1)) continue;
+    double sum = 0.0;
+    for (int j = 0; j < cols; ++j) {
+      const int kend = upper ? std::min(inner, j + 1) : inner;
+      const double* bj = b + j * ldb;
       double t = 0.0;
       for (int k = 0; k < kend; ++k) t += a[k * lda + i] * bj[k];
-      out[i] += t * t;
+      sum += t * t;
     }
+    out[i] = sum;
   }
 }
 

@@ -36,7 +36,7 @@ struct QpSolver::Workspace {
   void recomputePrimalDual() noexcept;
   int makeDualFeasible() noexcept;
   double metricInverse(int k) noexcept;
-  void metricOfAllRows() noexcept;
+  void metricOfViolatedRows(const double* score) noexcept;
   int mostViolatedInMetric(const double* score) noexcept;
   QpStatus dualIterations(int& iterations) noexcept;
   bool sameWorkingSet(const WorkingSet& warm) const noexcept;
@@ -74,8 +74,9 @@ struct QpSolver::Workspace {
   Eigen::VectorXd lo_tol_, hi_tol_;       // the same, widened by the primal tolerance
   Eigen::VectorXd inactive_;              // 1 for an inactive row or bound, 0 for an active one
   Eigen::VectorXd score_;                 // violation of each row and bound in the last scan
-  Eigen::VectorXd metric_inv_;   // 1 / ||L^{-1} n|| per row and bound, -1 if not yet computed
+  Eigen::VectorXd metric_inv_;   // 1 / ||L^{-1} n|| per row and bound, +inf if not yet computed
   Eigen::VectorXd metric_y_;     // scratch of metricInverse
+  Eigen::VectorXd metric_rows_;  // scratch of metricOfViolatedRows
   Eigen::VectorXd ones_;         // n ones: the "row scale" of the bounds
   struct WarmEntry {
     int first = 0;  // index of the first nonzero of the normal
