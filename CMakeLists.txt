@@ -29,6 +29,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# XML of the OpenDRIVE reader (Debian: libpugixml-dev).
+find_package(pugixml REQUIRED)
 
 set(TRUCKMPC_WARNINGS -Wall -Wextra -Wpedantic)
 if(TRUCKMPC_SANITIZE)
@@ -89,6 +91,7 @@ foreach(module ${TRUCKMPC_MODULES})
     TRUCKMPC_DATA_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/truckmpc")
   list(APPEND TRUCKMPC_MODULE_TARGETS ${t})
 endforeach()
+target_link_libraries(truckmpc_reference PRIVATE pugixml::pugixml)
 # The QP solver reads neither errno nor the floating-point exception flags: without them, sqrt
 # and the branch-free selects of its scans vectorise (results are unchanged: no reassociation).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
