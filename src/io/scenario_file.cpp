@@ -12,6 +12,7 @@
 #include "common/detail/file_io.hpp"
 #include "common/detail/yaml_reader.hpp"
 #include "truckmpc/common/data_path.hpp"
+#include "truckmpc/reference/opendrive.hpp"
 #include "truckmpc/reference/road.hpp"
 #include "truckmpc/reference/scenarios.hpp"
 #include "truckmpc/reference/speed_profile.hpp"
@@ -238,13 +239,63 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec) {
   }
 }
 
+// An OpenDRIVE lane's centre line as raw road points (the input of a CSV road): `file`, `route`
+// (a list of road ids) or `road` (one id), `lane`, `ds_m`.
+reference::RoadCsv readOpenDriveLane(YamlMap& road, const YAML::Node& node, const std::string& file,
+                                     std::string& note) {
+  const std::string xodr = resolveFile(road.string("file"), file);
+  std::vector<std::string> route;
+  if (road.has("route") == road.has("road")) {
+    road.fail("route", "give exactly one of 'route' (a list of road ids) and 'road' (one road id)");
+  }
+  if (road.has("route")) {
+    const YAML::Node r = node["route"];
+    if (!r.IsSequence() || r.size() == 0 || r.size() > 10000) {
+      road.fail("route", "must be a list of 1 to 10000 road ids");
+    }
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (!r[i].IsScalar() || r[i].Scalar().empty()) {
+        road.fail("route[" + std::to_string(i) + "]", "must be a road id (a number or a string)");
+      }
+      route.push_back(r[i].Scalar());
+    }
+    road.touch("route");
+  } else {
+    route.push_back(road.string("road"));
+  }
+  const int lane = static_cast<int>(road.integer("lane", -1000, 1000, -1));
+  if (lane == 0) road.fail("lane", "= 0 is the centre lane; allowed: a lane id other than 0");
+  const double ds = road.number("ds_m", 0.1, 10.0, 1.0);
+  std::vector<reference::LaneSample> pts;
+  try {
+    pts = reference::laneCentreLine(reference::readOpenDrive(xodr), route, lane, ds);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(file + ": field 'road' (type: opendrive): " + e.what());
+  }
+  reference::RoadCsv raw;
+  raw.file = xodr;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    raw.line.push_back(static_cast<int>(i) + 1);
+    raw.x_m.push_back(pts[i].x_m);
+    raw.y_m.push_back(pts[i].y_m);
+    raw.psi_rad.push_back(pts[i].heading_rad);
+  }
+  std::string ids;
+  for (const std::string& id : route) ids += (ids.empty() ? "" : ",") + id;
+  note = "opendrive route [" + ids + "] lane " + std::to_string(lane) + ", " +
+         std::to_string(pts.size()) + " samples over " +
+         std::to_string(pts.empty() ? 0.0 : pts.back().s_m) + " m; ";
+  return raw;
+}
+
 // The road: its path, and a CSV road's own speed limits (s, v) when it has them.
-reference::Path readRoad(YamlMap& root, const std::string& file, double v_cruise, ScenarioRun& base,
-                         std::vector<double>& limit_s, std::vector<double>& limit_v) {
+reference::Path readRoad(YamlMap& root, const YAML::Node& node, const std::string& file,
+                         double v_cruise, ScenarioRun& base, std::vector<double>& limit_s,
+                         std::vector<double>& limit_v) {
   const sim::RunSpec& spec = base.spec;
   YamlMap road = root.map("road");
   const std::string type =
-      road.choice("type", {"straight", "lane_change", "turn", "csv"}, "straight");
+      road.choice("type", {"straight", "lane_change", "turn", "csv", "opendrive"}, "straight");
   base.road_type = type;
   reference::Path path;
   if (type == "straight") {
@@ -273,16 +324,21 @@ reference::Path readRoad(YamlMap& root, const std::string& file, double v_cruise
     const reference::QuadraticBezier b = reference::turnCurve(t);
     base.control_points = {b.p0, b.p1, b.p2};
   } else {
+    // A CSV centre line, or an OpenDRIVE lane's centre sampled into the same points.
     reference::CsvRoadOptions o;
-    o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, o.noise_std_m);
+    std::string source;
+    const reference::RoadCsv raw =
+        type == "csv" ? reference::readRoadCsv(resolveFile(road.string("file"), file))
+                      : readOpenDriveLane(road, node["road"], file, source);
+    // OpenDRIVE points are exact map geometry, a CSV's are measured.
+    o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, type == "csv" ? o.noise_std_m : 0.01);
     // A drivable reference: map centre lines can bend more sharply than the truck can steer
     // (kappa_max = tan(delta_max) / L). Unless told otherwise, the smoothing is increased in
     // steps of 25 % until max |kappa| <= 0.9 kappa_max; the residual to the map is reported.
     const double kappa_truck =
         std::tan(spec.controller.steer_max_rad) / base.vehicle.chassis.wheelbase();
     const double kappa_cap = road.number("max_curvature_1pm", 0.0, 10.0, 0.9 * kappa_truck);
-    const std::string csv = resolveFile(road.string("file"), file);
-    reference::Road r = reference::loadRoad(csv, o);
+    reference::Road r = reference::smoothRoad(raw, o);
     auto maxCurvature = [](const reference::Path& p) {
       double k = 0.0;
       for (const auto& pt : p.sample(0.5)) k = std::max(k, std::abs(pt.curvature_1pm));
@@ -290,11 +346,11 @@ reference::Path readRoad(YamlMap& root, const std::string& file, double v_cruise
     };
     for (int i = 0; i < 30 && kappa_cap > 0.0 && maxCurvature(r.path) > kappa_cap; ++i) {
       o.noise_std_m = std::max(o.noise_std_m, 0.01) * 1.25;
-      r = reference::loadRoad(csv, o);
+      r = reference::smoothRoad(raw, o);
     }
-    base.road_note = "smoothing noise_std_m " + std::to_string(o.noise_std_m) + ", max |kappa| " +
-                     std::to_string(maxCurvature(r.path)) + " 1/m, residual rms to the map " +
-                     std::to_string(r.residual_rms_m) + " m";
+    base.road_note = source + "smoothing noise_std_m " + std::to_string(o.noise_std_m) +
+                     ", max |kappa| " + std::to_string(maxCurvature(r.path)) +
+                     " 1/m, residual rms to the map " + std::to_string(r.residual_rms_m) + " m";
     path = r.path;
     limit_s = r.point_s_m;
     limit_v = r.v_mps;
@@ -398,7 +454,7 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   const double v_cruise = speed.number("speed_mps", 0.1, 60.0, 10.0);
 
   std::vector<double> limit_s, limit_v;
-  const reference::Path path = readRoad(root, file, v_cruise, base, limit_s, limit_v);
+  const reference::Path path = readRoad(root, node, file, v_cruise, base, limit_s, limit_v);
 
   const reference::SpeedProfile profile =
       readSpeedProfile(speed, profile_kind, v_cruise, path, limit_s, limit_v, file);

@@ -22,8 +22,9 @@ namespace truckmpc::io {
 struct ScenarioRun {
   std::string scenario;   ///< the file's `name`
   std::string variant;    ///< the variant's `name`, empty for a file without variants
-  std::string road_type;  ///< straight, lane_change, turn or csv
-  std::string road_note;  ///< for csv roads: the smoothing used and its residual to the map
+  std::string road_type;  ///< straight, lane_change, turn, csv or opendrive
+  std::string road_note;  ///< for csv / opendrive roads: the source, the smoothing used and its
+                          ///< residual to the map
   vehicle::VehicleParams vehicle;
   reference::Path path;  ///< the reference path of the road
   /// The Bezier control points of a lane change or turn (thesis figures 4.2, 4.4), else empty.
