@@ -23,6 +23,7 @@
 
 #include "truckmpc/io/run_output.hpp"
 #include "truckmpc/io/scenario_file.hpp"
+#include "truckmpc/reference/opendrive.hpp"
 
 namespace truckmpc::io {
 namespace {
@@ -48,6 +49,7 @@ TEST(ShippedScenarios, EveryFileLoadsWithTheExpectedRuns) {
       {"lane_change_into_traffic", 2},
       {"offset_start", 18},
       {"real_road", 6},
+      {"opendrive_roads", 4},
   };
   std::set<std::string> on_disk;
   for (const auto& e : fs::directory_iterator(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios")) {
@@ -353,6 +355,71 @@ TEST(SummaryJson, HasTheIssuesKeys) {
   const std::string csv = traceCsv(res);
   EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')),
             res.metrics.control_steps + 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// OpenDRIVE roads (type: opendrive).
+
+TEST(OpenDriveRoad, ShippedLanesFollowTheMapLaneCentre) {
+  const auto f = loadScenarioFile(scenarioPath("opendrive_roads"));
+  ASSERT_EQ(f.runs.size(), 4u);
+  struct Lane {
+    const char* file;
+    std::vector<std::string> route;
+    int lane;
+  };
+  const std::map<std::string, Lane> lanes = {
+      {"e6mini_motorway", {"e6mini.xodr", {"0"}, -3}},
+      {"jolengatan_urban", {"jolengatan.xodr", {"1"}, -1}},
+      {"curves_clothoids", {"curves.xodr", {"1"}, -1}},
+      {"soderleden_route", {"soderleden.xodr", {"2", "0"}, -1}},
+  };
+  for (const auto& r : f.runs) {
+    SCOPED_TRACE(r.variant);
+    EXPECT_EQ(r.road_type, "opendrive");
+    const Lane& l = lanes.at(r.variant);
+    const auto pts = reference::laneCentreLine(
+        reference::readOpenDrive(std::string(TRUCKMPC_SOURCE_DIR) + "/data/opendrive/" + l.file),
+        l.route, l.lane, 0.5);
+    // The smoothed path (noise_std_m 0.01) stays within a few centimetres of every map sample:
+    // the distance of each sample to the path's polyline at 0.25 m (both run along the route).
+    const auto ps = r.path.sample(0.25);
+    auto seg = [&](std::size_t a, const reference::LaneSample& p) {
+      const double ux = ps[a + 1].x_m - ps[a].x_m, uy = ps[a + 1].y_m - ps[a].y_m;
+      const double t = std::clamp(
+          ((p.x_m - ps[a].x_m) * ux + (p.y_m - ps[a].y_m) * uy) / (ux * ux + uy * uy), 0.0, 1.0);
+      return std::hypot(ps[a].x_m + t * ux - p.x_m, ps[a].y_m + t * uy - p.y_m);
+    };
+    double worst = 0.0;
+    std::size_t j = 0;
+    for (const auto& p : pts) {
+      while (j + 2 < ps.size() && seg(j + 1, p) <= seg(j, p)) ++j;
+      worst = std::max(worst, seg(j, p));
+    }
+    std::printf("[figure] %s: smoothed path to map lane centre max %.4f m\n", r.variant.c_str(),
+                worst);
+    EXPECT_LT(worst, 0.1) << "path to map lane centre";
+    EXPECT_NEAR(r.path.length(), pts.back().s_m, 0.01 * pts.back().s_m);
+  }
+}
+
+TEST(OpenDriveRoad, BadFieldsNameTheScenarioAndTheField) {
+  const std::string base = edit("  type: straight\n  length_m: 100\n",
+                                "  type: opendrive\n  file: data/opendrive/soderleden.xodr\n");
+  auto with = [&](const std::string& extra) {
+    std::string s = base;
+    s.replace(s.find("soderleden.xodr\n") + 16, 0, extra);
+    return s;
+  };
+  expectRejected(with("  road: 2\n  route: [2, 0]\n"), {"bad.yaml", "road.route", "exactly one"});
+  expectRejected(with("  road: 2\n  lane: 0\n"), {"bad.yaml", "road.lane", "centre lane"});
+  expectRejected(with("  road: 99\n"),
+                 {"bad.yaml: field 'road' (type: opendrive): ", "soderleden.xodr: ",
+                  "route[0] = '99': no road of that id"});
+  expectRejected(with("  route: [2, 1]\n"), {"soderleden.xodr: ", "not linked to road '1'"});
+  expectRejected(with("  road: 2\n  lane: 1\n  ds_m: 0\n"), {"road.ds_m"});
+  expectRejected(with("  road: 2\n  lane: -3\n"), {"lane -3 is of type 'border'"});
+  expectRejected(with("  road: 2\n  lane: -9\n"), {"has no lane -9"});
 }
 
 }  // namespace
