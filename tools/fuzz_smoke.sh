@@ -10,11 +10,11 @@ seconds="${FUZZ_SECONDS:-20}"
 build="${FUZZ_BUILD_DIR:-build-fuzz}"
 CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRUCKMPC_BUILD_FUZZ=ON \
   -DTRUCKMPC_BUILD_TESTS=OFF -DTRUCKMPC_BUILD_BENCH=OFF >/dev/null
-cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_qps fuzz_scenario fuzz_vehicle fuzz_road_csv
+cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_qps fuzz_scenario fuzz_vehicle fuzz_road_csv fuzz_opendrive
 artifacts="$build/fuzz/artifacts"
 mkdir -p "$artifacts"
 status=0
-for target in qps scenario vehicle road_csv; do
+for target in qps scenario vehicle road_csv opendrive; do
   work="$build/fuzz/corpus_$target"  # new inputs go here, the seed corpus stays untouched
   mkdir -p "$work"
   echo "fuzz_$target: ${seconds} s"
