@@ -399,6 +399,105 @@ TEST(OpenDriveRoute, SoderledenRouteThroughADirectJunctionIsContinuous) {
   EXPECT_LT(std::abs(wrapAngle(a.heading_rad - b.heading_rad)), 1e-6);
 }
 
+TEST(OpenDriveRoute, ThroughTheConnectingRoadOfAJunction) {
+  // A (0..20 along +X) -> junction J -> connecting road C (a left quarter circle of radius 20,
+  // lane -1 linked to B's lane -2) -> B (30 m along +Y). The route names C; A reaches C by J's
+  // connection, C reaches B by its own successor link.
+  const std::string lanes1 =
+      "<laneSection s=\"0\"><right><lane id=\"-1\" type=\"driving\"><link><successor "
+      "id=\"-1\"/></link><width sOffset=\"0\" a=\"3\" b=\"0\" c=\"0\" d=\"0\"/></lane>"
+      "</right></laneSection>";
+  const std::string lanesC =
+      "<laneSection s=\"0\"><right><lane id=\"-1\" type=\"driving\"><link><successor "
+      "id=\"-2\"/></link><width sOffset=\"0\" a=\"3\" b=\"0\" c=\"0\" d=\"0\"/></lane>"
+      "</right></laneSection>";
+  const std::string lanesB =
+      "<laneSection s=\"0\"><right><lane id=\"-1\" type=\"driving\"><width sOffset=\"0\" "
+      "a=\"3\" b=\"0\" c=\"0\" d=\"0\"/></lane><lane id=\"-2\" type=\"driving\"><width "
+      "sOffset=\"0\" a=\"3\" b=\"0\" c=\"0\" d=\"0\"/></lane></right></laneSection>";
+  const double q = 10.0 * kPi;  // a quarter of a circle of radius 20
+  char c_geo[200], b_geo[200], c_len[32];
+  std::snprintf(c_len, sizeof c_len, "%.17g", q);
+  std::snprintf(c_geo, sizeof c_geo,
+                "<geometry s=\"0\" x=\"20\" y=\"0\" hdg=\"0\" length=\"%.17g\"><arc "
+                "curvature=\"0.05\"/></geometry>",
+                q);
+  // B's lane -2 (centre 4.5 m right of its reference line) continues C's lane -1, which ends
+  // at (41.5, 20) heading +Y: B's reference line starts at (37, 20).
+  std::snprintf(b_geo, sizeof b_geo,
+                "<geometry s=\"0\" x=\"37\" y=\"20\" hdg=\"%.17g\" length=\"30\"><line/>"
+                "</geometry>",
+                0.5 * kPi);
+  const std::string xml = fileXml(
+      roadXml("A", 20.0,
+              "<geometry s=\"0\" x=\"0\" y=\"0\" hdg=\"0\" length=\"20\"><line/></geometry>",
+              lanes1, "<successor elementType=\"junction\" elementId=\"J\"/>") +
+          "<road id=\"C\" length=\"" + c_len +
+          "\" junction=\"J\"><link><predecessor elementType=\"road\" elementId=\"A\" "
+          "contactPoint=\"end\"/><successor elementType=\"road\" elementId=\"B\" "
+          "contactPoint=\"start\"/></link><planView>" +
+          c_geo + "</planView><lanes>" + lanesC + "</lanes></road>" +
+          roadXml("B", 30.0, b_geo, lanesB,
+                  "<predecessor elementType=\"junction\" elementId=\"J\"/>"),
+      "<junction id=\"J\" name=\"\"><connection id=\"0\" incomingRoad=\"A\" "
+      "connectingRoad=\"C\" contactPoint=\"start\"><laneLink from=\"-1\" "
+      "to=\"-1\"/></connection></junction>");
+  const OpenDriveNetwork net = parseOpenDrive(xml, "junction.xodr");
+  const auto pts = laneCentreLine(net, {"A", "C", "B"}, -1, 0.5);
+  expectWellSampled(pts, 0.5);
+  EXPECT_EQ(pts.back().lane_id, -2);
+  // Lane -1 of C: radius 21.5 about (20, 20); it ends at (41.5, 20) where B's lane -2 starts.
+  for (const LaneSample& p : pts) {
+    if (p.route_index == 1) {
+      EXPECT_NEAR(std::hypot(p.x_m - 20.0, p.y_m - 20.0), 21.5, 1e-9);
+    }
+  }
+  EXPECT_NEAR(pts.back().x_m, 41.5, 1e-9);
+  EXPECT_NEAR(pts.back().y_m, 50.0, 1e-9);
+  EXPECT_NEAR(pts.back().heading_rad, 0.5 * kPi, 1e-12);
+  EXPECT_NEAR(pts.back().s_m, 20.0 + 0.5 * kPi * 21.5 + 30.0, 1e-8);
+  // Without the connecting road the route is broken.
+  EXPECT_THROW((void)laneCentreLine(net, {"A", "B"}, -1, 0.5), std::invalid_argument);
+}
+
+TEST(OpenDriveRoute, LeftHandTrafficDrivesLeftLanesAlongS) {
+  const OpenDriveNetwork net = parseOpenDrive(
+      fileXml(roadXml("L", 50.0,
+                      "<geometry s=\"0\" x=\"0\" y=\"0\" hdg=\"0\" length=\"50\"><line/>"
+                      "</geometry>",
+                      kTwoLanes, "", " rule=\"LHT\"")),
+      "lht.xodr");
+  const auto left = laneCentreLine(net, {"L"}, 1, 1.0);
+  EXPECT_NEAR(left.front().x_m, 0.0, 1e-12);
+  EXPECT_NEAR(left.back().x_m, 50.0, 1e-12);
+  EXPECT_NEAR(left.front().y_m, 1.5, 1e-12);
+  const auto right = laneCentreLine(net, {"L"}, -1, 1.0);
+  EXPECT_NEAR(right.front().x_m, 50.0, 1e-12);
+  EXPECT_NEAR(right.front().y_m, -1.75, 1e-12);
+  EXPECT_NEAR(std::abs(wrapAngle(right.front().heading_rad - kPi)), 0.0, 1e-12);
+  // Its edges seen by its driver, who drives towards -X: the left edge is the outer one.
+  EXPECT_NEAR(right.front().left_y_m, -3.5, 1e-12);
+  EXPECT_NEAR(right.front().right_y_m, 0.0, 1e-12);
+}
+
+TEST(OpenDriveRoute, ALaneThatEndsIsReportedNotJumped) {
+  // soderleden road 0: lane -3 narrows to 0 at s = 100 and continues as lane -2, 1.75 m away.
+  const OpenDriveNetwork net = readOpenDrive(dataPath("data/opendrive/soderleden.xodr"));
+  try {
+    (void)laneCentreLine(net, {"1", "5", "0"}, -1, 1.0);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("road '0' at s = 100 m (lane -2): the lane centre jumps 1.75 m "
+                                   "(from lane -3 to lane -2)"),
+        std::string::npos)
+        << e.what();
+  }
+  // The junction's laneLink -1 -> -3 is followed into road 0 up to there.
+  const auto pts = laneCentreLine(net, {"1", "5"}, -1, 1.0);
+  expectWellSampled(pts, 1.0);
+}
+
 TEST(OpenDriveRoute, ShippedSamplesAreReadAndEveryDrivingLaneSampled) {
   for (const char* f : {"e6mini.xodr", "jolengatan.xodr", "curves.xodr", "circle_300m.xodr",
                         "curve_r100.xodr", "two_plus_one.xodr", "soderleden.xodr"}) {
