@@ -220,8 +220,15 @@ OdrPose evaluateGeometry(const OdrGeometry& g, double ds) noexcept {
       return out;
     }
     case OdrGeometryKind::kPoly3:
-    case OdrGeometryKind::kParamPoly3:
-      return cubicPose(g, std::clamp(ds, 0.0, g.length_m));
+    case OdrGeometryKind::kParamPoly3: {
+      if (g.arc_table_m.size() == static_cast<std::size_t>(kArcTableSteps) + 1) {
+        return cubicPose(g, std::clamp(ds, 0.0, g.length_m));
+      }
+      // A record built by hand, not by the reader: tabulate its arc length first.
+      OdrGeometry prepared = g;
+      if (!detail::prepareGeometry(prepared)) return out;
+      return cubicPose(prepared, std::clamp(ds, 0.0, g.length_m));
+    }
   }
   return out;
 }

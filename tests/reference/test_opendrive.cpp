@@ -193,6 +193,10 @@ TEST(OpenDriveGeometry, ParamPoly3ArcLengthAndNormalizedGiveTheSameCurve) {
       EXPECT_NEAR(p.heading_rad, h, 1e-14);
     }
   }
+  // A record built by hand (no arc-length table) is evaluated the same.
+  OdrGeometry raw = n;
+  raw.arc_table_m.clear();
+  EXPECT_NEAR(evaluateGeometry(raw, 7.5).x_m, evaluateGeometry(n, 7.5).x_m, 1e-14);
   // A parabola u = p, v = p^2 / 2 (normalized over p in [0, 1]): arc length
   // (sqrt(2) + asinh(1)) / 2; at its end the heading is 0.4 + pi/4 and kappa = 1 / 2^(3/2).
   OdrGeometry q = geometry(OdrGeometryKind::kParamPoly3, 0.5 * (std::sqrt(2.0) + std::asinh(1.0)));

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace truckmpc::reference {
@@ -80,7 +81,9 @@ struct OdrPose {
 /// Line, arc: closed form; spiral: Fresnel integrals (Gauss-Legendre quadrature of the quadratic
 /// phase where the clothoid's offset makes the Fresnel form ill-conditioned); poly3 and
 /// paramPoly3: parametrised by arc length (Gauss-Legendre arc length, inverted by Newton's
-/// method, scaled so that the record's parameter range spans its `length`).
+/// method, scaled so that the record's parameter range spans its `length`; a record not from the
+/// reader, without its arc-length table, is tabulated on each call). A curve of no usable arc
+/// length gives the default pose.
 OdrPose evaluateGeometry(const OdrGeometry& g, double ds_m) noexcept;
 
 /// One lane of a lane section.
