@@ -3,9 +3,10 @@
 name: opendrive_roads
 description: >-
   One lane of each OpenDRIVE sample (data/opendrive/): a motorway-like road at 22-25 m/s, an urban
-  street at about 10 m/s, a road of clothoid transitions, and a route across linked roads through a
-  junction; the lane centre is smoothed as the CSV real roads are, under the GCDC limits
-  |a_lat| <= 2 m/s^2 (table 5.3), |a_long| <= 1 m/s^2, with the weights of table 6.4.
+  street at about 10 m/s, a road of clothoid transitions, a route across linked roads through a
+  junction and an on-ramp across a road link; the lane centre is smoothed as the CSV real roads
+  are, under the GCDC limits |a_lat| <= 2 m/s^2 (table 5.3), |a_long| <= 1 m/s^2, with the
+  weights of table 6.4.
 plants: [four_wheel]
 duration_s: auto
 # Every variant names its file, its road (or route) and its lane.
@@ -41,3 +42,10 @@ variants:
   - name: soderleden_route
     road: {type: opendrive, file: data/opendrive/soderleden.xodr, route: [2, 0], lane: -1, ds_m: 1.0}
     speed: {speed_limit_mps: 13.89}
+  # Road 1, then road 5 by its road link (contactPoint start): the on-ramp of the network, curving
+  # to radius 36 m, 166 m. (Going on into road 0 ends where the junction's laneLink -1 -> -3 leads:
+  # lane -3 of road 0 narrows to 0 at s = 100 m and continues as lane -2, 1.75 m away; the loader
+  # reports that jump.)
+  - name: soderleden_ramp
+    road: {type: opendrive, file: data/opendrive/soderleden.xodr, route: [1, 5], lane: -1, ds_m: 1.0}
+    speed: {speed_limit_mps: 10.0}

@@ -49,7 +49,7 @@ TEST(ShippedScenarios, EveryFileLoadsWithTheExpectedRuns) {
       {"lane_change_into_traffic", 2},
       {"offset_start", 18},
       {"real_road", 6},
-      {"opendrive_roads", 4},
+      {"opendrive_roads", 5},
   };
   std::set<std::string> on_disk;
   for (const auto& e : fs::directory_iterator(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios")) {
@@ -362,7 +362,7 @@ TEST(SummaryJson, HasTheIssuesKeys) {
 
 TEST(OpenDriveRoad, ShippedLanesFollowTheMapLaneCentre) {
   const auto f = loadScenarioFile(scenarioPath("opendrive_roads"));
-  ASSERT_EQ(f.runs.size(), 4u);
+  ASSERT_EQ(f.runs.size(), 5u);
   struct Lane {
     const char* file;
     std::vector<std::string> route;
@@ -373,6 +373,7 @@ TEST(OpenDriveRoad, ShippedLanesFollowTheMapLaneCentre) {
       {"jolengatan_urban", {"jolengatan.xodr", {"1"}, -1}},
       {"curves_clothoids", {"curves.xodr", {"1"}, -1}},
       {"soderleden_route", {"soderleden.xodr", {"2", "0"}, -1}},
+      {"soderleden_ramp", {"soderleden.xodr", {"1", "5"}, -1}},
   };
   for (const auto& r : f.runs) {
     SCOPED_TRACE(r.variant);
