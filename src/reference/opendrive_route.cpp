@@ -15,6 +15,8 @@ namespace truckmpc::reference {
 namespace {
 
 constexpr double kMaxJump_m = 0.01;
+// Samples closer than this along the lane are merged [m].
+constexpr double kMinSpacing_m = 1e-3;
 
 std::string num(double v) {
   std::ostringstream o;
@@ -355,6 +357,18 @@ std::vector<LaneSample> laneCentreLine(const OpenDriveNetwork& net,
                          leg.road->id + "'");
     if (i + 1 < roads.size()) leg = rs.link(leg, exit_lane, *roads[i + 1]);
   }
+  // Records and sections shorter than kMinSpacing_m (map exports have them) would leave samples
+  // a hair apart: merge them, keeping the route's last sample.
+  std::size_t kept = pts.empty() ? 0 : 1;
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const bool last = i + 1 == pts.size();
+    if (pts[i].s_m - pts[kept - 1].s_m >= kMinSpacing_m) {
+      pts[kept++] = pts[i];
+    } else if (last && kept > 1) {
+      pts[kept - 1] = pts[i];
+    }
+  }
+  pts.resize(kept);
   if (!pts.empty()) pts[0].heading_rad = wrapAngle(pts[0].heading_rad);
   for (std::size_t i = 1; i < pts.size(); ++i) {
     pts[i].heading_rad =

@@ -502,6 +502,23 @@ TEST(OpenDriveRoute, ALaneThatEndsIsReportedNotJumped) {
   expectWellSampled(pts, 1.0);
 }
 
+TEST(OpenDriveRoute, RecordsShorterThanAMillimetreLeaveNoNearDuplicateSamples) {
+  const OpenDriveNetwork net = parseOpenDrive(
+      fileXml(roadXml("T", 20.0,
+                      "<geometry s=\"0\" x=\"0\" y=\"0\" hdg=\"0\" length=\"10\"><line/>"
+                      "</geometry><geometry s=\"10\" x=\"10\" y=\"0\" hdg=\"0\" "
+                      "length=\"0.00001\"><line/></geometry><geometry s=\"10.00001\" "
+                      "x=\"10.00001\" y=\"0\" hdg=\"0\" length=\"9.99999\"><line/></geometry>",
+                      kTwoLanes)),
+      "tiny.xodr");
+  const auto pts = laneCentreLine(net, {"T"}, -1, 1.0);
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    EXPECT_GE(pts[i].s_m - pts[i - 1].s_m, 1e-3) << i;
+    EXPECT_LE(pts[i].s_m - pts[i - 1].s_m, 1.0 + 1e-3) << i;
+  }
+  EXPECT_NEAR(pts.back().x_m, 20.0, 1e-12);
+}
+
 TEST(OpenDriveRoute, ShippedSamplesAreReadAndEveryDrivingLaneSampled) {
   for (const char* f : {"e6mini.xodr", "jolengatan.xodr", "curves.xodr", "circle_300m.xodr",
                         "curve_r100.xodr", "two_plus_one.xodr", "soderleden.xodr"}) {

@@ -197,7 +197,8 @@ struct LaneSample {
 /// +s for right lanes (negative ids) in right-hand traffic and for left lanes under rule="LHT";
 /// a lane driven against s is sampled from the road's end to its start. Samples are spaced
 /// ds_m (at most; equal in lane arc length within each geometry record and lane section) and
-/// include every record and section boundary once.
+/// include every record and section boundary once; samples closer than 1 mm (records or sections
+/// shorter than that) are merged, so that a spacing may then exceed ds_m by up to 1 mm.
 ///
 /// Throws std::invalid_argument naming the file and the road for: an empty route, an unknown
 /// road, roads that are not linked, a lane missing from a section, a lane that is not a
