@@ -119,6 +119,12 @@ class RouteSampler {
     double total = 0.0;
     for (int k = 0; k < m; ++k)
       total += arc(road, sec, lane, a + (b - a) * k / m, a + (b - a) * (k + 1) / m);
+    if (!(total <= 10.0 * (b - a) + 1.0)) {
+      fail("road '" + road.id + "' from s = " + num(a) + " m to " + num(b) +
+           " m: the centre of lane " + std::to_string(lane) + " is " + num(total) +
+           " m long, more than 10 times its reference line (a width or offset slope over 10); "
+           "allowed: lane geometry a vehicle can drive");
+    }
     const double n_d = std::ceil(total / ds_ - 1e-9);
     if (!(n_d <= static_cast<double>(kMaxLaneSamples - count_))) {
       fail("the route needs more than " + std::to_string(kMaxLaneSamples) +

@@ -614,6 +614,14 @@ TEST(OpenDriveErrors, BrokenLinksAndUnknownLanesAreNamed) {
   EXPECT_NE(message({"a"}, -2).find("has no lane -2"), std::string::npos) << message({"a"}, -2);
   EXPECT_NE(message({"x"}, -1).find("route[0] = 'x': no road of that id"), std::string::npos);
   EXPECT_NE(message({"a"}, 0).find("lane 0 is the centre lane"), std::string::npos);
+  // A width slope of 100: the lane centre would be 50 times its reference line.
+  const OpenDriveNetwork steep = parseOpenDrive(
+      fileXml(roadXml("s", 10.0, line,
+                      "<laneSection s=\"0\"><right><lane id=\"-1\" type=\"driving\"><width "
+                      "sOffset=\"0\" a=\"3\" b=\"100\" c=\"0\" d=\"0\"/></lane></right>"
+                      "</laneSection>")),
+      "steep.xodr");
+  EXPECT_THROW((void)laneCentreLine(steep, {"s"}, -1, 1.0), std::invalid_argument);
   EXPECT_NE(message({"a", "b"}, 1).find("is not linked"), std::string::npos)
       << message({"a", "b"}, 1);
 }

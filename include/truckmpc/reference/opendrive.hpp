@@ -204,7 +204,8 @@ struct LaneSample {
 /// road, roads that are not linked, a lane missing from a section, a lane that is not a
 /// drivable type (driving, entry, exit, onRamp, offRamp, connectingRamp, bidirectional), a lane
 /// driven against the route, a lane centre that jumps by more than 0.01 m at a section or a
-/// link, ds_m outside [0.01, 100], more than kMaxLaneSamples samples.
+/// link, a lane centre beyond the reference line's radius of curvature or more than 10 times
+/// longer than its reference line, ds_m outside [0.01, 100], more than kMaxLaneSamples samples.
 std::vector<LaneSample> laneCentreLine(const OpenDriveNetwork& network,
                                        const std::vector<std::string>& route, int lane_id,
                                        double ds_m);
