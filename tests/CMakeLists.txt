@@ -49,9 +49,8 @@ if(TRUCKMPC_SANITIZE)
 else()
   set(TRUCKMPC_MONTECARLO_SMOKE_RUNS 200)
 endif()
-# The 0-collision assertion of issue 10's target: switch ON once the controller's traffic safety
-# work lands (then a collision fails the smoke run).
-set(TRUCKMPC_MONTECARLO_REQUIRE_NO_COLLISION OFF)
+# Issue 10's target: no run of the randomized file collides (a collision fails the smoke run).
+set(TRUCKMPC_MONTECARLO_REQUIRE_NO_COLLISION ON)
 add_test(NAME montecarlo_smoke
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:truckmpc_app>
           -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/randomized_traffic.yaml

@@ -56,6 +56,11 @@ if((collided GREATER 0) AND NOT rc EQUAL 4)
 endif()
 message(STATUS "montecarlo_smoke: ${RUNS} runs, ${collisions} collisions in ${collided} runs, "
                "${rate} runs/s")
-if(REQUIRE_NO_COLLISION AND NOT collisions EQUAL 0)
-  message(FATAL_ERROR "montecarlo_smoke: ${collisions} collisions; none allowed")
+string(JSON reversed GET "${summary}" runs_reversed)
+string(JSON ending_fallback GET "${summary}" runs_ending_in_fallback)
+message(STATUS "montecarlo_smoke: ${reversed} runs reversed, ${ending_fallback} ended in fallback")
+# Issue 10's targets: no collision, no reversing, no run ending in fallback.
+if(REQUIRE_NO_COLLISION AND NOT (collisions EQUAL 0 AND reversed EQUAL 0 AND ending_fallback EQUAL 0))
+  message(FATAL_ERROR "montecarlo_smoke: ${collisions} collisions, ${reversed} runs reversed, "
+                      "${ending_fallback} ended in fallback; none allowed")
 endif()

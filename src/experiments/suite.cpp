@@ -16,11 +16,13 @@
 #include <span>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "experiments/detail/report_util.hpp"
 #include "io/detail/json_util.hpp"
 #include "truckmpc/common/data_path.hpp"
+#include "truckmpc/experiments/montecarlo.hpp"
 #include "truckmpc/io/run_output.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 
@@ -114,6 +116,11 @@ void publish(const fs::path& stage, const fs::path& out) {
 // Everything the runs produce, for the report.
 struct SuiteData {
   std::vector<Done> done, realistic, traffic;
+  struct Randomized {
+    std::string name;
+    std::vector<MonteCarloRow> rows;
+  };
+  std::vector<Randomized> randomized;  // scenarios/randomized_traffic.yaml, per plant
   Json experiments = Json::array(), timing_experiments = Json::array();
   Json offsets = Json::array();
   std::map<std::string, std::pair<double, double>> largest;  // label -> (recovered, with |a_y|<=2)
@@ -284,6 +291,26 @@ void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
   ScenarioOverrides traffic;
   traffic.name_prefix = "traffic/";
   runShipped(opt, traffic, "traffic ", true, kTrafficScenarios, &SuiteData::traffic, d);
+}
+
+// Randomized traffic (issue 10 item 6): a short Monte Carlo batch of the shipped randomized file
+// per plant (the 10,000-run figure is the montecarlo command's, docs/montecarlo.md).
+constexpr std::uint64_t kSuiteMonteCarloRuns = 40;
+void runRandomizedTraffic(const SuiteOptions& opt, SuiteData& d) {
+  const ScenarioFile f = loadScenarioFile(opt.scenarios_dir + "/randomized_traffic.yaml", {});
+  for (const auto& run : f.runs) {
+    MonteCarloOptions o;
+    o.seed = run.spec.seed;
+    o.runs = kSuiteMonteCarloRuns;
+    o.jobs = std::max(1u, std::thread::hardware_concurrency());
+    const std::string name = "traffic/" + run.spec.name;
+    d.randomized.push_back({name, runMonteCarlo(run, o)});
+    if (opt.progress) {
+      opt.progress(name + ": " + std::to_string(kSuiteMonteCarloRuns) + " randomized runs, " +
+                   std::to_string(runsWithCollision(d.randomized.back().rows)) +
+                   " with a collision");
+    }
+  }
 }
 
 // The largest start offset recovered from.
@@ -634,6 +661,43 @@ void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
                                   brake_gap, 5.0, fmt(brake_gap, 2) + " m"));
   targets.push_back(targetAtMost("traffic scenarios: zero QP failures (all runs)", failures, 0.0,
                                  std::to_string(failures)));
+  md << "\nRandomized traffic (`scenarios/randomized_traffic.yaml`, physically avoidable draws "
+        "only, docs/montecarlo.md): the first "
+     << kSuiteMonteCarloRuns
+     << " runs per plant of the file's seed (runs.csv of `truckmpc "
+        "montecarlo` with the same seed has the same rows).\n\n"
+     << "| batch | runs | with a collision | reversing | ending in fallback | with violations not "
+        "caused by a cut-in | worst bumper gap | worst TTC | emergency braking (max) | QP "
+        "failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  int mc_collisions = 0, mc_reversing = 0, mc_fallback = 0;
+  for (const auto& b : d.randomized) {
+    int reversing = 0, fallback = 0, violating = 0, qp = 0;
+    double gap = INFINITY, ttc = INFINITY, brake = 0.0;
+    for (const auto& r : b.rows) {
+      reversing += r.metrics.min_speed_mps < -0.01;
+      fallback += r.ended_in_fallback;
+      violating += r.violations_not_cut_in > 0;
+      qp += r.metrics.qp_failures;
+      if (std::isfinite(r.metrics.min_bumper_gap_m))
+        gap = std::min(gap, r.metrics.min_bumper_gap_m);
+      if (std::isfinite(r.metrics.min_time_to_collision_s))
+        ttc = std::min(ttc, r.metrics.min_time_to_collision_s);
+      brake = std::max(brake, r.metrics.emergency_braking_s);
+    }
+    const int collided = runsWithCollision(b.rows);
+    md << "| " << b.name << " | " << b.rows.size() << " | " << collided << " | " << reversing
+       << " | " << fallback << " | " << violating << " | " << fmt(gap, 2) << " m | " << fmt(ttc, 2)
+       << " s | " << fmt(brake, 2) << " s | " << qp << " |\n";
+    mc_collisions += collided;
+    mc_reversing += reversing;
+    mc_fallback += fallback;
+  }
+  targets.push_back(targetAtMost("randomized traffic: no run with a collision", mc_collisions, 0.0,
+                                 std::to_string(mc_collisions)));
+  targets.push_back(targetAtMost("randomized traffic: no run reversing", mc_reversing, 0.0,
+                                 std::to_string(mc_reversing)));
+  targets.push_back(targetAtMost("randomized traffic: no run ending in fallback", mc_fallback, 0.0,
+                                 std::to_string(mc_fallback)));
 }
 
 // Targets over every run; the timing targets apart (timing.json).
@@ -700,6 +764,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   // 1. Load and run.
   SuiteData d;
   runThesisExperiments(opt, d);
+  runRandomizedTraffic(opt, d);
   searchLargestOffset(opt, d);
   timeAgainstHorizon(opt, d);
   d.wall = std::chrono::duration<double>(Clock::now() - t_start).count();

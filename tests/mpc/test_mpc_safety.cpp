@@ -52,8 +52,15 @@ State startAt(double speed_mps) {
   return z;
 }
 
-// Safe distance d_safe = max(d_min, h v + r) of the settings, centre to centre (the default
-// truck file gives no length).
+// The settings with centre-to-centre gaps (gap_between_bumpers off): the tests below place the
+// vehicles by their distance to our CoG, as the thesis' eq. 3.28.
+MpcSettings centreGaps() {
+  MpcSettings s;
+  s.gap_between_bumpers = false;
+  return s;
+}
+
+// Safe distance d_safe = max(d_min, h v + r) of the settings, centre to centre.
 double safeDistance(const MpcSettings& s, double v) {
   return std::max(s.min_distance_m, s.headway_s * v + s.standstill_distance_m);
 }
@@ -71,7 +78,7 @@ TEST(MpcSafety, BrakingDistanceClosedForms) {
 // requiredDecel: v^2 / (2 (gap - collision_gap + v_P^2 / 2 a_P)), the braking that stops us
 // behind a lead that brakes at a_P now.
 TEST(MpcSafety, RequiredDecelerationIsTheStoppingDistanceBalance) {
-  MpcSettings s;
+  MpcSettings s = centreGaps();
   const detail::Footprint own{1.275, 0.0, 0.0};
   OtherVehicle lead;
   lead.x_m = 30.0;
@@ -88,7 +95,7 @@ TEST(MpcSafety, RequiredDecelerationIsTheStoppingDistanceBalance) {
 // hard formulation (exact penalties whose slacks are zero), within the solver's tolerance.
 TEST(MpcSafety, ExactPenaltyEqualsTheHardFormulationWhenFeasible) {
   const auto params = vehicle::loadDefaultTruck();
-  MpcSettings s;
+  MpcSettings s = centreGaps();
   MpcController layered(params, s);
   s.emergency_braking = false;
   MpcController thesis(params, s);
@@ -117,7 +124,7 @@ TEST(MpcSafety, ExactPenaltyEqualsTheHardFormulationWhenFeasible) {
 // collision gap.
 TEST(MpcSafety, PlanEndsInTheBrakingSet) {
   const auto params = vehicle::loadDefaultTruck();
-  MpcSettings s;
+  MpcSettings s = centreGaps();
   MpcController mpc(params, s);
   for (const double gap0 : {18.0, 25.0, 35.0}) {
     for (const double v_lead : {0.0, 5.0, 10.0}) {
@@ -153,7 +160,7 @@ TEST(MpcSafety, PlanEndsInTheBrakingSet) {
 TEST(MpcSafety, LeadEmergencyBrakeClosedLoop) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel plant(params);
-  MpcSettings s;
+  MpcSettings s = centreGaps();
   MpcController mpc(params, s);
   State z = startAt(10.0);
   Input u_prev = Input::Zero();
@@ -192,7 +199,7 @@ TEST(MpcSafety, LeadEmergencyBrakeClosedLoop) {
 TEST(MpcSafety, StandstillHoldAndDriveOff) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel plant(params);
-  MpcSettings s;
+  MpcSettings s = centreGaps();
   MpcController mpc(params, s);
   State z = startAt(0.0);
   Input u_prev = Input::Zero();
@@ -228,7 +235,7 @@ TEST(MpcSafety, StandstillHoldAndDriveOff) {
 TEST(MpcSafety, FallbackNeverAcceleratesNorReverses) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel model(params);
-  MpcSettings s;
+  MpcSettings s = centreGaps();
   s.emergency_braking = false;  // the thesis' hard rows: infeasible below, so the fallback runs
   MpcController mpc(params, s);
   OtherVehicle stopped;
