@@ -636,8 +636,8 @@ void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
      << "| run | end | collisions | first collision | min bumper gap | min TTC | violations | "
         "emergency braking | min v_x | QP failures | fallback steps |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  int collisions = 0, failures = 0;
-  double min_speed = INFINITY, brake_gap = INFINITY;
+  int collisions = 0, failures = 0, stop_go_violations = 0;
+  double min_speed = INFINITY, brake_gap = INFINITY, cut_in_below = 0.0;
   for (const auto& t : d.traffic) {
     const auto& m = t.m;
     md << "| " << t.spec.name << " | " << (m.collisions > 0 ? "**collision**" : "completed")
@@ -652,6 +652,10 @@ void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
     if (std::isfinite(m.min_speed_mps)) min_speed = std::min(min_speed, m.min_speed_mps);
     if (t.scenario == "lead_emergency_brake" && std::isfinite(m.min_bumper_gap_m))
       brake_gap = std::min(brake_gap, m.min_bumper_gap_m);
+    if (t.scenario == "stop_and_go") stop_go_violations += m.safe_distance_violations;
+    if (t.scenario == "cut_in") {
+      cut_in_below = std::max(cut_in_below, m.safe_distance_violations * t.spec.controller.dt_s);
+    }
   }
   targets.push_back(targetAtMost("traffic scenarios: zero collisions (all runs)", collisions, 0.0,
                                  std::to_string(collisions)));
@@ -661,6 +665,10 @@ void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
                                   brake_gap, 5.0, fmt(brake_gap, 2) + " m"));
   targets.push_back(targetAtMost("traffic scenarios: zero QP failures (all runs)", failures, 0.0,
                                  std::to_string(failures)));
+  targets.push_back(targetAtMost("stop_and_go: zero safe-distance violations", stop_go_violations,
+                                 0.0, std::to_string(stop_go_violations)));
+  targets.push_back(targetAtMost("cut_in: time below d_safe (all of it after the cut-in) <= 5 s",
+                                 cut_in_below, 5.0, fmt(cut_in_below, 2) + " s"));
   md << "\nRandomized traffic (`scenarios/randomized_traffic.yaml`, physically avoidable draws "
         "only, docs/montecarlo.md): the first "
      << kSuiteMonteCarloRuns
