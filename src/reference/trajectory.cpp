@@ -1,6 +1,7 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 #include "truckmpc/reference/trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -62,6 +63,49 @@ Input Trajectory::input(int i) const noexcept {
                     ? std::atan(wheelbase_m * kappa)
                     : std::atan((wheelbase_m + understeer_gradient_rad_s2_m * v * v) * kappa);
   return out;
+}
+
+namespace {
+// The reference's speed at arc length s, linear between its waypoints (held past the ends).
+double speedAt(const Trajectory& ref, double s) noexcept {
+  const auto& sm = ref.s_m;
+  if (sm.empty()) return 0.0;
+  if (s <= sm.front()) return ref.z.front()[kVx];
+  if (s >= sm.back()) return ref.z.back()[kVx];
+  const auto it = std::upper_bound(sm.begin(), sm.end(), s);
+  const auto j = static_cast<std::size_t>(it - sm.begin());
+  const double w = sm[j] > sm[j - 1] ? (s - sm[j - 1]) / (sm[j] - sm[j - 1]) : 0.0;
+  return (1.0 - w) * ref.z[j - 1][kVx] + w * ref.z[j][kVx];
+}
+}  // namespace
+
+void replannedWindow(const Trajectory& ref, double s0_m, double v0_mps, double accel_max_mps2,
+                     std::span<State> z, std::span<Input> u) noexcept {
+  const double dt = ref.dt_s;
+  const double v_start = v0_mps > 0.0 ? v0_mps : 0.0;
+  double s = s0_m;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    const double ramp = v_start + accel_max_mps2 * static_cast<double>(i) * dt;
+    const double v = std::min(speedAt(ref, s), ramp);
+    const PathPoint p = ref.path.at(s);
+    State& zi = z[i];
+    zi[kX] = p.x_m;
+    zi[kY] = p.y_m;
+    zi[kPsi] = p.heading_rad;
+    zi[kVx] = v;
+    zi[kVy] = 0.0;
+    zi[kYawRate] = v * p.curvature_1pm;
+    double steer = std::atan(ref.wheelbase_m * p.curvature_1pm);
+    if (ref.steering == SteeringReference::kDynamicSteadyState) {
+      zi[kVy] = (ref.lr_m - ref.rear_side_slip_coeff_s2_m * v * v) * v * p.curvature_1pm;
+      zi[kPsi] -= v > 0.0 ? std::atan(zi[kVy] / v) : 0.0;
+      steer =
+          std::atan((ref.wheelbase_m + ref.understeer_gradient_rad_s2_m * v * v) * p.curvature_1pm);
+    }
+    u[i] = Input(0.0, steer);
+    if (i > 0) u[i - 1][kAccel] = (v - z[i - 1][kVx]) / dt;
+    s += v * dt;
+  }
 }
 
 Trajectory makeTrajectory(const Path& path, const SpeedProfile& profile,

@@ -188,8 +188,7 @@ void updateVehicles(const RunSpec& spec, const std::vector<ScriptedVehicle>& tra
 // same road). In a bend the straight frame of the reference heading would put a vehicle 30 m
 // ahead metres to the side, out of our lane.
 void pathCoordinates(const RunSpec& spec, const std::vector<ScriptedVehicle>& traffic, double t,
-                     const reference::Trajectory& ref, int kr,
-                     std::vector<mpc::OtherVehicle>& others,
+                     const State& zr, double s_ref, std::vector<mpc::OtherVehicle>& others,
                      std::vector<std::vector<double>>& predicted_s) {
   const int H = spec.controller.horizon;
   const double dt = spec.controller.dt_s;
@@ -201,8 +200,6 @@ void pathCoordinates(const RunSpec& spec, const std::vector<ScriptedVehicle>& tr
     auto& o = others[v];
     o.has_path_coordinates = sv.road != nullptr;
     if (!o.has_path_coordinates) continue;
-    const double s_ref = ref.s_m[kr];
-    const State& zr = ref.z[kr];
     const double s_own_ref = alongLine(sv, zr[kX], zr[kY], s_ref);
     const double s_veh = alongLine(sv, o.x_m, o.y_m, progressAt(sv, t).s_m);
     o.path_s_m = s_veh - s_own_ref;
@@ -320,6 +317,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   std::vector<mpc::OtherVehicle> others(nveh);
   std::vector<std::vector<Eigen::Vector2d>> predicted(nveh, std::vector<Eigen::Vector2d>(H + 1));
   std::vector<std::vector<double>> predicted_s(nveh, std::vector<double>(H + 1));
+  std::vector<State> window_z(H + 1);  // the re-planned reference once anchored
+  std::vector<Input> window_u(H + 1);
   const double own_half_width = 0.5 * params.chassis.width_m;
 
   // The other vehicles' scripts for this run: stop-and-go expanded once (no allocation per
@@ -356,11 +355,23 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     updateVehicles(spec, traffic, t, others, predicted);
     // Re-timing uses what the controller sees, not the truth.
     if (spec.retime_behind_vehicle && anchored) kr = anchoredSample(ref, z_meas, kr, k);
-    pathCoordinates(spec, traffic, t, ref, kr, others, predicted_s);
     mpc::MpcInput in;
+    if (spec.retime_behind_vehicle && anchored) {
+      // Re-planned from where we are: the profile's speed at most, from our own speed up at
+      // a_max; the yaw rate and steering of that speed (issue 10 item 4).
+      const State& zk = ref.z[kr];
+      const double s_here = ref.s_m[kr] + std::cos(zk[kPsi]) * (z_meas[kX] - zk[kX]) +
+                            std::sin(zk[kPsi]) * (z_meas[kY] - zk[kY]);
+      reference::replannedWindow(ref, s_here, z_meas[kVx], cs.accel_max_mps2, window_z, window_u);
+      in.z_ref = window_z;
+      in.u_ref = window_u;
+      pathCoordinates(spec, traffic, t, window_z[0], s_here, others, predicted_s);
+    } else {
+      in.z_ref = std::span<const State>(ref.z).subspan(kr, H + 1);
+      in.u_ref = std::span<const Input>(ref.u).subspan(kr, H + 1);
+      pathCoordinates(spec, traffic, t, ref.z[kr], ref.s_m[kr], others, predicted_s);
+    }
     in.z0 = z_meas;
-    in.z_ref = std::span<const State>(ref.z).subspan(kr, H + 1);
-    in.u_ref = std::span<const Input>(ref.u).subspan(kr, H + 1);
     in.u_prev = u_prev;
     in.vehicles = others;
     const auto& r = controller.step(in);

@@ -166,7 +166,8 @@ TEST(Trajectory, DynamicSteadyStateNeedsAboutHalfTheKinematicSteeringAt10mps) {
 TEST(Trajectory, DynamicSteeringIsAtanOfTheSteadyStateInTightTurns) {
   auto truck = vehicle::loadDefaultTruck();
   auto& c = truck.chassis;
-  c.cornering_stiffness_rear_n_rad = c.cornering_stiffness_front_n_rad * c.lf_m / c.lr_m;  // K_us = 0
+  c.cornering_stiffness_rear_n_rad =
+      c.cornering_stiffness_front_n_rad * c.lf_m / c.lr_m;  // K_us = 0
   TurnSpec spec;
   spec.entry_leg_m = spec.exit_leg_m = 12.0;  // apex curvature sqrt(2)/12 = 0.118 1/m
   const Path p = makeTurn(spec);
@@ -209,6 +210,47 @@ TEST(Trajectory, LaneChangeHasItsManoeuvreWindow) {
   EXPECT_NEAR(t.time_s[t.manoeuvre_begin], 5.0, 1e-9);            // 50 m lead-in at 10 m/s
   EXPECT_NEAR(t.time_s[t.manoeuvre_end - 1], 11.0, 0.05 + 1e-9);  // 60 m of lane change
   EXPECT_NEAR(t.z.back()[kY], 3.5, 1e-9);
+}
+
+// The re-planned window (after being held back): from s0 at the truck's speed, up at a_max,
+// never above the reference's own speed at that arc length; waypoints v_i T_s apart along the
+// path, the states of that speed (closed forms on a straight road at heading 0.4 and in the
+// turn's arc: yaw rate v kappa, kinematic steering atan(L kappa)).
+TEST(Trajectory, ReplannedWindowStartsAtOurSpeedAndNeverExceedsTheProfile) {
+  const auto truck = vehicle::loadDefaultTruck();
+  const Path p = makeStraight(0.0, 0.0, 0.4, 300.0);
+  const Trajectory t = makeTrajectory(p, SpeedProfile::constant(10.0), truck, {}, 20.0, 18);
+  std::vector<State> z(200);
+  std::vector<Input> u(200);
+  replannedWindow(t, 12.0, 4.0, 1.0, z, u);
+  double s = 12.0;
+  for (int i = 0; i < 200; ++i) {
+    const double v = std::min(10.0, 4.0 + 1.0 * i * t.dt_s);
+    EXPECT_NEAR(z[i][kVx], v, 1e-12) << i;
+    EXPECT_NEAR(z[i][kX], s * std::cos(0.4), 1e-9) << i;
+    EXPECT_NEAR(z[i][kY], s * std::sin(0.4), 1e-9) << i;
+    EXPECT_NEAR(z[i][kPsi], 0.4, 1e-12);
+    EXPECT_NEAR(z[i][kYawRate], 0.0, 1e-12);
+    if (i + 1 < 200) {
+      EXPECT_NEAR(u[i][kAccel], (std::min(10.0, 4.0 + (i + 1) * t.dt_s) - v) / t.dt_s, 1e-9);
+    }
+    s += v * t.dt_s;
+  }
+  // From standstill: the first waypoints stay where we are, then it moves off.
+  replannedWindow(t, 12.0, 0.0, 1.0, z, u);
+  EXPECT_EQ(z[0][kVx], 0.0);
+  EXPECT_NEAR(z[1][kX], z[0][kX], 1e-12);
+  EXPECT_GT(z[10][kX], z[1][kX]);
+  // In the turn's arc the yaw rate is v kappa and the steering atan(L kappa) at our speed.
+  TurnSpec spec;
+  const Path turn = makeTurn(spec);
+  const Trajectory tt = makeTrajectory(turn, SpeedProfile::constant(10.0), truck, {}, 40.0, 18);
+  const double s_mid = 0.5 * (turn.manoeuvreBegin() + turn.manoeuvreEnd());
+  replannedWindow(tt, s_mid, 5.0, 0.0, z, u);
+  const PathPoint q = turn.at(s_mid);
+  EXPECT_NEAR(z[0][kYawRate], 5.0 * q.curvature_1pm, 1e-12);
+  EXPECT_NEAR(u[0][kSteer], std::atan(truck.chassis.wheelbase() * q.curvature_1pm), 1e-12);
+  EXPECT_NEAR(z[0][kPsi], q.heading_rad, 1e-12);
 }
 
 }  // namespace

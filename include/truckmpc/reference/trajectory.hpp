@@ -4,6 +4,7 @@
 /// @file
 /// The time-indexed reference trajectory the MPC tracks (thesis sections 4.1-4.3).
 
+#include <span>
 #include <vector>
 
 #include "truckmpc/common/types.hpp"
@@ -82,6 +83,17 @@ struct Trajectory {
   /// The reference input at sample i, extended like state(): a = 0 past the end.
   Input input(int i) const noexcept;
 };
+
+/// The reference re-planned from where the truck is (after a vehicle held it back, issue 10): the
+/// waypoints s_{i+1} = s_i + v_i T_s from s0_m with v_i = min(the reference's own speed at s_i
+/// (interpolated in arc length), v0_mps + accel_max_mps2 i T_s), so it never asks for more than
+/// the speed profile at that point of the road and starts at the truck's speed; states and
+/// inputs as makeTrajectory's at those waypoints, with the path's tangent and curvature (yaw
+/// rate v kappa, the steering and side velocity of the reference's SteeringReference at v), a_i =
+/// (v_{i+1} - v_i) / T_s. Fills z.size() samples (u.size() must equal it). noexcept, no
+/// allocation.
+void replannedWindow(const Trajectory& ref, double s0_m, double v0_mps, double accel_max_mps2,
+                     std::span<State> z, std::span<Input> u) noexcept;
 
 /// Builds the reference for a run of duration_s plus one horizon: floor(duration_s / dt_s + 0.5)
 /// + horizon + 1 samples. Throws std::invalid_argument on bad options, duration or horizon.
