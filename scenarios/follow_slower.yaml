@@ -9,6 +9,8 @@ road:
 speed:
   profile: constant
   speed_mps: 10
+# The thesis' reproduction: the time-indexed reference from the re-anchored clock (docs/simulator.md).
+replan_reference: false
 controller:
   # The thesis' safe distance between positions (eq. 3.28, x_P - x_v), not bumper to bumper.
   gap_between_bumpers: false

@@ -287,6 +287,7 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
     n->finish();
   }
   spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);
+  spec.replan_reference = root.boolean("replan_reference", spec.replan_reference);
   spec.retime_threshold_m = root.number("retime_threshold_m", 0.0, 100.0, spec.retime_threshold_m);
   spec.vehicles_prediction_scripted =
       root.choice("vehicle_prediction", {"constant_velocity", "scripted"}, "constant_velocity") ==

@@ -356,7 +356,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     // Re-timing uses what the controller sees, not the truth.
     if (spec.retime_behind_vehicle && anchored) kr = anchoredSample(ref, z_meas, kr, k);
     mpc::MpcInput in;
-    if (spec.retime_behind_vehicle && anchored) {
+    if (spec.retime_behind_vehicle && anchored && spec.replan_reference) {
       // Re-planned from where we are: the profile's speed at most, from our own speed up at
       // a_max; the yaw rate and steering of that speed (issue 10 item 4).
       const State& zk = ref.z[kr];

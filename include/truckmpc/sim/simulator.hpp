@@ -199,6 +199,11 @@ struct RunSpec {
   /// k. Off: the thesis' fixed timing, whose growing position error fights the distance
   /// constraint.
   bool retime_behind_vehicle = true;
+  /// Once re-anchored, the horizon's reference is re-planned from where we are
+  /// (reference::replannedWindow: the profile's speed at most, from our speed up at a_max, the
+  /// yaw rate and steering of that speed); false: the time-indexed samples from the anchored
+  /// clock (the thesis' traffic scenarios keep it, for their figures).
+  bool replan_reference = true;
   /// Validated and kept for scenario files that set it; the re-anchoring (nearest sample) no
   /// longer uses a threshold [m].
   double retime_threshold_m = 0.5;
