@@ -40,14 +40,35 @@ Loop makeReference(int n, double dt, double L) {
   return l;
 }
 
+// The window re-anchored at the truck, as the simulator does once a vehicle held it back
+// (reference::replannedWindow): from our x and speed, up at a_max to the road's 10 m/s, on the
+// same sinusoid (x advancing at v, as makeReference).
+void reanchoredWindow(double x0, double v0, double a_max, double dt, double L, int H,
+                      std::vector<State>& z, std::vector<Input>& u) {
+  double x = x0;
+  for (int i = 0; i <= H; ++i) {
+    const double v = std::min(10.0, v0 + a_max * dt * i);
+    const double v_next = std::min(10.0, v0 + a_max * dt * (i + 1));
+    const double kappa = -3.0 / 1600.0 * std::sin(x / 40.0);
+    z[i] << x, 3.0 * std::sin(x / 40.0), std::atan(3.0 / 40.0 * std::cos(x / 40.0)), v, 0.0,
+        v * kappa;
+    u[i] = Input((v_next - v) / dt, std::atan(L * kappa));
+    x += 0.5 * (v + v_next) * dt;
+  }
+}
+
 // With a lead vehicle (the safety layer's rows active): none, or one that starts 30 m ahead at
-// 9 m/s, 1 m/s slower than the reference, so that the safe distance binds after a while.
-void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false) {
+// 9 m/s, 1 m/s slower than the road's speed. Its reference: re-anchored at the truck (the
+// simulator's), or the time-indexed one running away ahead of the held-back truck (a stress
+// case: tens of metres of state error, the soft bounds and the safe distance binding together).
+void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false,
+              bool reanchor = false, bool gap_reference = true) {
   const int H = static_cast<int>(st.range(0));
   const auto params = vehicle::loadDefaultTruck();
   mpc::MpcSettings s;
   s.horizon = H;
   s.soft_state_bounds = soft_bounds;
+  s.gap_reference = gap_reference;
   mpc::MpcController ctrl(params, s);
   const vehicle::BicycleModel plant(params);
   const int n = 4000;
@@ -63,8 +84,10 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false)
     lead.speed_mps = 9.0;
   };
   resetLead();
+  std::vector<State> window_z(H + 1);
+  std::vector<Input> window_u(H + 1);
   std::vector<double> times;
-  double iterations = 0.0, steps = 0.0;
+  double iterations = 0.0, steps = 0.0, binding = 0.0, governed = 0.0;
   times.reserve(1 << 20);
   mpc::MpcTiming sum;
   for (auto _ : st) {
@@ -72,12 +95,20 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false)
     in.z0 = z;
     in.z_ref = std::span<const State>(ref.z_ref).subspan(k, H + 1);
     in.u_ref = std::span<const Input>(ref.u_ref).subspan(k, H + 1);
+    if (lead_vehicle && reanchor) {
+      reanchoredWindow(z[kX], z[kVx], s.accel_max_mps2, s.dt_s, params.chassis.wheelbase(), H,
+                       window_z, window_u);
+      in.z_ref = window_z;
+      in.u_ref = window_u;
+    }
     in.u_prev = u_prev;
     if (lead_vehicle) in.vehicles = std::span<const mpc::OtherVehicle>(&lead, 1);
     const auto& r = ctrl.step(in);
     st.PauseTiming();
     times.push_back(r.timing.total_us);
     iterations += r.qp_iterations;
+    binding += r.distance_constraint_binding ? 1.0 : 0.0;
+    governed += r.gap_reference_active ? 1.0 : 0.0;
     ++steps;
     sum.linearise_us += r.timing.linearise_us;
     sum.condense_us += r.timing.condense_us;
@@ -107,6 +138,8 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false)
         times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
     st.counters["max_us"] = times.back();
     st.counters["qp_iterations"] = iterations / steps;
+    st.counters["share_distance_binding"] = binding / steps;
+    st.counters["share_gap_reference"] = governed / steps;
     st.counters["share_linearise"] = sum.linearise_us / sum.total_us;
     st.counters["share_condense"] = sum.condense_us / sum.total_us;
     st.counters["share_constraints"] = sum.constraints_us / sum.total_us;
@@ -122,10 +155,20 @@ void BM_MpcStepNoSoftBounds(benchmark::State& st) {
 }
 // The safety layer's rows active: following a slower vehicle.
 void BM_MpcStepFollowing(benchmark::State& st) {
-  runSteps(st, true, true);
+  runSteps(st, true, true, true);
+}
+// Re-anchored, without the gap-keeping reference: riding on the safe distance.
+void BM_MpcStepFollowingOnSafeDistance(benchmark::State& st) {
+  runSteps(st, true, true, true, false);
+}
+// The same behind a time-indexed reference that runs away from the held-back truck.
+void BM_MpcStepFollowingTimeReference(benchmark::State& st) {
+  runSteps(st, true, true, false);
 }
 BENCHMARK(BM_MpcStepNoSoftBounds)->Arg(18)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcStepFollowing)->Arg(18)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcStepFollowingOnSafeDistance)->Arg(18)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcStepFollowingTimeReference)->Arg(18)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcStep)
     ->Arg(5)
     ->Arg(10)

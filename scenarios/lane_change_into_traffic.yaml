@@ -20,6 +20,7 @@ replan_reference: false
 controller:
   # The thesis' safe distance between positions (eq. 3.28, x_P - x_v), not bumper to bumper.
   gap_between_bumpers: false
+  gap_reference: false
 vehicles:
   - name: target_lane
     x_m: 25

@@ -21,7 +21,8 @@ import shutil
 import subprocess
 import sys
 
-BENCHES = ["bench_vehicle_bicycle", "bench_vehicle_four_wheel", "bench_qp", "bench_mpc"]
+BENCHES = ["bench_vehicle_bicycle", "bench_vehicle_four_wheel", "bench_qp", "bench_mpc",
+           "bench_experiments_traffic"]
 # Keys of a Google Benchmark JSON entry that are not user counters.
 STANDARD_KEYS = {
     "name", "family_index", "per_family_instance_index", "run_name", "run_type",
@@ -260,12 +261,20 @@ def main():
                       "plant (the analogue of thesis figure 5.2); the counters are the medians over "
                       "repetitions of each repetition's per-step median, p99 and maximum.",
                       mpc_table),
+        "bench_experiments_traffic": (
+            "Control step in the shipped traffic scenarios (`bench/bench_experiments_traffic.cpp`)",
+            "The controller's per-step time over whole simulated runs on the bicycle plant, as "
+            "`truckmpc run` runs them (re-anchored reference, path coordinates, the safety "
+            "layer): `BM_Step` with the gap-keeping reference (the default), "
+            "`BM_StepOnSafeDistance` without it (riding on the safe distance); `straight` has no "
+            "traffic. The time column is one whole run (plant included).", mpc_table),
         "bench_vehicle_bicycle": ("Bicycle model (`bench/bench_vehicle_bicycle.cpp`)",
                                   "One step with its Jacobians.", generic_table),
         "bench_vehicle_four_wheel": ("Four-wheel plant (`bench/bench_vehicle_four_wheel.cpp`)",
                                      "One 1 ms plant step.", generic_table),
     }
-    for name in ["bench_qp", "bench_mpc", "bench_vehicle_bicycle", "bench_vehicle_four_wheel"]:
+    for name in ["bench_qp", "bench_mpc", "bench_experiments_traffic", "bench_vehicle_bicycle",
+                 "bench_vehicle_four_wheel"]:
         if name not in results:
             continue
         title, text, fn = sections[name]

@@ -111,6 +111,13 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
       c.number("terminal_closing_time_s", -kInf, kInf, s.terminal_closing_time_s);
   s.emergency_decel_mps2 = c.number("emergency_decel_mps2", -kInf, kInf, s.emergency_decel_mps2);
   s.gap_between_bumpers = c.boolean("gap_between_bumpers", s.gap_between_bumpers);
+  s.gap_reference = c.boolean("gap_reference", s.gap_reference);
+  s.riccati_terminal_cost = c.boolean("riccati_terminal_cost", s.riccati_terminal_cost);
+  s.follow_extra_gap_m = c.number("follow_extra_gap_m", -kInf, kInf, s.follow_extra_gap_m);
+  s.follow_extra_headway_s =
+      c.number("follow_extra_headway_s", -kInf, kInf, s.follow_extra_headway_s);
+  s.follow_time_constant_s =
+      c.number("follow_time_constant_s", -kInf, kInf, s.follow_time_constant_s);
   s.emergency_braking = c.boolean("emergency_braking", s.emergency_braking);
   s.lead_brake_decel_mps2 = c.number("lead_brake_decel_mps2", -kInf, kInf, s.lead_brake_decel_mps2);
   s.collision_gap_m = c.number("collision_gap_m", -kInf, kInf, s.collision_gap_m);

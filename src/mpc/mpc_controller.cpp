@@ -11,6 +11,7 @@
 #include <string>
 
 #include "mpc/detail/mpc_stages.hpp"
+#include "mpc/detail/terminal_cost.hpp"
 
 namespace truckmpc::mpc {
 
@@ -71,6 +72,11 @@ void MpcSettings::validate(const std::string& p) const {
   range(p, "dt_s", dt_s, 1e-3, 1.0);
   rangeEach(p, "q_diag", q_diag, 0.0, 1e9);
   rangeEach(p, "qf_diag", qf_diag, 0.0, 1e9);
+  if (riccati_terminal_cost) {
+    requireSetting(q_diag[kX] == q_diag[kY], kOwner, p + "q_diag[1]", q_diag[kY],
+                   "equal to q_diag[0] with riccati_terminal_cost (a direction-free position "
+                   "weight)");
+  }
   rangeEach(p, "r_diag", r_diag, 0.0, 1e9, true);  // R positive definite
   rangeEach(p, "rate_weight_diag", rate_weight_diag, 0.0, 1e9);
   range(p, "accel_min_mps2", accel_min_mps2, -20.0, 0.0);
@@ -91,6 +97,9 @@ void MpcSettings::validate(const std::string& p) const {
   range(p, "distance_margin_m", distance_margin_m, 0.0, 10.0);
   range(p, "terminal_closing_time_s", terminal_closing_time_s, 0.0, 20.0);
   range(p, "max_vehicles", max_vehicles, 0, 16);
+  range(p, "follow_extra_gap_m", follow_extra_gap_m, 0.0, 100.0);
+  range(p, "follow_extra_headway_s", follow_extra_headway_s, 0.0, 10.0);
+  range(p, "follow_time_constant_s", follow_time_constant_s, 0.0, 100.0, true);
   // Without the safety layer the fallback brakes at most at -accel_min_mps2: below the QP's own
   // bound every later QP would be infeasible through the first-step rate limit.
   range(p, "emergency_decel_mps2", emergency_decel_mps2, 0.0, 20.0, true);
@@ -124,7 +133,10 @@ struct MpcController::Workspace {
   std::vector<std::uint8_t> written;  // distance rows holding coefficients
   qp::QpProblem qp;
   qp::QpSolver solver;
-  qp::WorkingSet warm;  // the previous working set, shifted by one step
+  qp::WorkingSet warm;            // the previous working set, shifted by one step
+  detail::GapReference gap;       // the gap-keeping reference's buffers
+  detail::TerminalCost terminal;  // the Riccati terminal weights by speed
+  MpcInput governed;              // the input with the gap-keeping reference
   Workspace(const detail::QpLayout& l, const qp::QpSettings& s)
       : layout(l), solver(l.n, 0, l.m, s), warm(l.n, l.m) {}
 };
@@ -163,6 +175,8 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
   w.plan.z.assign(H + 1, State::Zero());
   w.plan.u.assign(H, Input::Zero());
   w.written.assign(static_cast<std::size_t>(m - l.row_dist), 0);
+  w.gap.resize(H);
+  if (settings_.riccati_terminal_cost) w.terminal.init();
   auto& q = w.qp;
   q.H.setZero(n, n);
   q.f.setZero(n);
@@ -264,24 +278,37 @@ const MpcResult& MpcController::finishWithFallback(MpcStatus status, const MpcIn
   return result_;
 }
 
-const MpcResult& MpcController::step(const MpcInput& in) noexcept {
+const MpcResult& MpcController::step(const MpcInput& given) noexcept {
   const auto t0 = Clock::now();
   auto& w = *ws_;
   const auto& s = settings_;
   result_.fallback = false;
   result_.distance_constraint_active = false;
   result_.distance_constraint_binding = false;
+  result_.gap_reference_active = false;
   result_.constrained_vehicles = 0;
   result_.timing = MpcTiming{};
-  if (!inputIsValid(in)) {
+  if (!inputIsValid(given)) {
     result_.qp_status = qp::QpStatus::kInvalidInput;
     result_.qp_iterations = 0;
-    return finishWithFallback(MpcStatus::kInvalidInput, in, t0);
+    return finishWithFallback(MpcStatus::kInvalidInput, given, t0);
   }
+  // From here on every stage sees the reference the QP tracks: the given one, or the one the
+  // gap-keeping reference slowed.
+  result_.gap_reference_active =
+      s.gap_reference && detail::gapReference(s, given, footprint(), w.gap);
+  if (result_.gap_reference_active) {
+    w.governed = given;
+    w.governed.z_ref = std::span<const State>(w.gap.z);
+    w.governed.u_ref = std::span<const Input>(w.gap.u);
+  }
+  const MpcInput& in = result_.gap_reference_active ? w.governed : given;
 
   detail::linearise(*model_, s, in, w.lin, w.c);
   const auto t1 = Clock::now();
   detail::condensePrediction(w.lin, w.c, in, w.cd);
+  w.cd.full_terminal =
+      s.riccati_terminal_cost && w.terminal.weight(*model_, s, in.z_ref[s.horizon], w.cd.Pf);
   detail::condenseCost(s, in, w.lin, w.cd, w.qp);
   const auto t2 = Clock::now();
   detail::inputBounds(s, in, w.layout, w.qp);

@@ -96,6 +96,7 @@ TEST(MpcSafety, RequiredDecelerationIsTheStoppingDistanceBalance) {
 TEST(MpcSafety, ExactPenaltyEqualsTheHardFormulationWhenFeasible) {
   const auto params = vehicle::loadDefaultTruck();
   MpcSettings s = centreGaps();
+  s.gap_reference = false;  // both ride on the safe distance: the formulations are compared there
   MpcController layered(params, s);
   s.emergency_braking = false;
   MpcController thesis(params, s);

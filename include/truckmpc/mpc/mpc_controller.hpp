@@ -44,7 +44,15 @@ struct MpcSettings {
   double dt_s = 0.05;                                          ///< T_s, control sample time [s]
   State q_diag = (State() << 25, 25, 5, 15, 1, 5).finished();  ///< Q (table 5.4)
   State qf_diag = (State() << 50, 50, 10, 30, 2, 10).finished();  ///< Q_f
-  Input r_diag = (Input() << 1, 10).finished();                   ///< R
+  /// The terminal weight on z~_H. false (the default): diag(qf_diag), as the thesis. true: the
+  /// solution P of
+  /// the discrete algebraic Riccati equation of the prediction model linearised at straight
+  /// driving at the terminal reference speed (Q = diag(q_diag), R = diag(r_diag); turned to the
+  /// terminal reference heading), the infinite-horizon LQ cost-to-go: closed-loop stability
+  /// above the model's critical speed with a short horizon (docs/controller.md, "Terminal
+  /// cost"). Needs q_diag[0] == q_diag[1] (a position weight that does not depend on direction).
+  bool riccati_terminal_cost = false;
+  Input r_diag = (Input() << 1, 10).finished();  ///< R
   /// Weight on the input changes sum_i (u_i - u_{i-1})' R_d (u_i - u_{i-1}), u_{-1} = the input
   /// applied last. Default: 100 on the steering (see docs/controller.md); 0 = none, as the thesis.
   Input rate_weight_diag = (Input() << 0, 100).finished();
@@ -86,6 +94,18 @@ struct MpcSettings {
   /// that the plan stays feasible one step later for closing speeds up to a_max T [s].
   double terminal_closing_time_s = 2.0;
   int max_vehicles = 2;  ///< surrounding vehicles handled per step [-]
+  /// The gap-keeping reference (docs/controller.md, "Following"): where a preceding vehicle in
+  /// our lane would bring the reference closer to it than the desired gap d_des(v) = d_safe(v) +
+  /// distance_margin_m + follow_extra_gap_m + follow_extra_headway_s v, the reference is slowed
+  /// along its own path (speed v_P + (gap - d_des) / follow_time_constant_s, changed at most at
+  /// accel_max_mps2 up and accel_min_mps2 down, never faster than the given reference), so that
+  /// steady following keeps d_des with the safe-distance rows inactive instead of riding on them.
+  /// false: the reference as given (the thesis' behaviour: the safe distance alone holds the truck
+  /// back).
+  bool gap_reference = true;
+  double follow_extra_gap_m = 1.0;      ///< [m]
+  double follow_extra_headway_s = 0.3;  ///< [s]
+  double follow_time_constant_s = 3.0;  ///< convergence of the gap to d_des [s]
 
   /// The safety layer (docs/controller.md, "Safety in traffic"). true: the safe distance (the rows
   /// above) and the comfort deceleration accel_min_mps2 are soft, with exact penalties
@@ -215,6 +235,9 @@ struct MpcResult {
   /// The command brakes harder than accel_min_mps2 (the safety layer's emergency braking).
   bool emergency_braking = false;
   bool standstill_hold = false;  ///< the brake is held at standstill (the plan did not move off)
+  /// The gap-keeping reference slowed the given reference (MpcSettings::gap_reference); the QP
+  /// then tracked the slowed one (z_pred, u_pred are absolute either way).
+  bool gap_reference_active = false;
   /// Safety-layer slacks of the solution (0 = met; NaN on a fallback or without the layer).
   double safety_slack = std::numeric_limits<double>::quiet_NaN();         ///< [m or m/s]
   double safe_distance_slack = std::numeric_limits<double>::quiet_NaN();  ///< largest [m]

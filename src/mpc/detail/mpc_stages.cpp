@@ -83,8 +83,12 @@ void condenseCost(const MpcSettings& s, const MpcInput& in, const std::vector<Li
     for (int m = H; m >= j + 1; --m) {
       const int r = kNumStates * (m - 1);
       if (m < H) S = (lin[m].A_d.transpose() * S).eval();
-      S.noalias() += cd.qbar.segment<kNumStates>(r).asDiagonal() *
-                     cd.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j);
+      if (m == H && cd.full_terminal) {
+        S.noalias() += cd.Pf * cd.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j);
+      } else {
+        S.noalias() += cd.qbar.segment<kNumStates>(r).asDiagonal() *
+                       cd.Gamma.block<kNumStates, kNumInputs>(r, kNumInputs * j);
+      }
       const int i = m - 1;  // H_ij = 2 B_i' S_{i+1}
       Eigen::Matrix2d hij = 2.0 * lin[i].B_d.transpose() * S;
       if (i == j) {
@@ -100,7 +104,11 @@ void condenseCost(const MpcSettings& s, const MpcInput& in, const std::vector<Li
   for (int m = H; m >= 1; --m) {
     const int r = kNumStates * (m - 1);
     if (m < H) lambda = (lin[m].A_d.transpose() * lambda).eval();
-    lambda += cd.qbar.segment<kNumStates>(r).cwiseProduct(cd.e.segment<kNumStates>(r));
+    if (m == H && cd.full_terminal) {
+      lambda.noalias() += cd.Pf * cd.e.segment<kNumStates>(r);
+    } else {
+      lambda += cd.qbar.segment<kNumStates>(r).cwiseProduct(cd.e.segment<kNumStates>(r));
+    }
     q.f.segment<kNumInputs>(kNumInputs * (m - 1)).noalias() =
         2.0 * lin[m - 1].B_d.transpose() * lambda;
   }
@@ -419,6 +427,108 @@ double halfLength(const MpcSettings& s, const OtherVehicle& o) noexcept {
 }
 
 }  // namespace
+
+void GapReference::resize(int horizon) {
+  const auto n = static_cast<std::size_t>(horizon + 1);
+  z.assign(n, State::Zero());
+  u.assign(n, Input::Zero());
+  s_ref.assign(n, 0.0);
+  s.assign(n, 0.0);
+  v.assign(n, 0.0);
+  cap.assign(n, 0.0);
+  v_lead.assign(n, 0.0);
+}
+
+// The reference's arc length s_ref,k from z_ref,0 (Track::advance's arc), the nearest
+// constraining position of each step (cap_k: where our CoG may be at most for our front bumper to
+// touch the rear of the nearest preceding vehicle in our lane, in the same arc length) and that
+// vehicle's speed; then a constant-time-gap law integrated along the horizon from the reference
+// at step 0, and the reference resampled at the slowed arc lengths.
+bool gapReference(const MpcSettings& s, const MpcInput& in, const Footprint& own,
+                  GapReference& g) noexcept {
+  const int H = s.horizon;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  g.s_ref[0] = 0.0;
+  for (int k = 1; k <= H; ++k) {
+    const State& a = in.z_ref[k - 1];
+    const State& b = in.z_ref[k];
+    const double chord = std::hypot(b[kX] - a[kX], b[kY] - a[kY]);
+    const double h = 0.5 * wrapAngle(b[kPsi] - a[kPsi]);
+    g.s_ref[k] = g.s_ref[k - 1] +
+                 (std::abs(h) > 1e-6 ? chord * h / std::sin(h) : chord * (1.0 + h * h / 6.0));
+  }
+  std::fill(g.cap.begin(), g.cap.end(), kNone);
+  std::array<int, 16> order{};
+  const int nveh = nearestVehicles(in, s.max_vehicles, order);
+  bool any = false;
+  for (int j = 0; j < nveh; ++j) {
+    const OtherVehicle& o = in.vehicles[order[j]];
+    const double half_len = halfLength(s, o);
+    if (!(aheadNow(in, o) + half_len + own.rear > 0.0)) continue;
+    Track track(s, in, o);
+    for (int k = 0; k <= H; ++k) {
+      if (k > 0) track.advance(k);
+      const bool overlaps = std::abs(track.across(k, in.z_ref[k])) <
+                            0.5 * o.width_m + own.half_width + s.lateral_clearance_m;
+      if (!overlaps) continue;
+      const double cap = g.s_ref[k] + track.along(k, false) - half_len - own.front;
+      if (cap < g.cap[k]) {
+        g.cap[k] = cap;
+        g.v_lead[k] = track.speed(k, false);
+        any = true;
+      }
+    }
+  }
+  if (!any) return false;
+  const double dt = s.dt_s;
+  auto desired = [&](double v) {
+    return std::max(s.min_distance_m, s.standstill_distance_m + s.headway_s * v) +
+           s.distance_margin_m + s.follow_extra_gap_m + s.follow_extra_headway_s * v;
+  };
+  g.s[0] = 0.0;
+  g.v[0] = in.z_ref[0][kVx];
+  bool changed = false;
+  for (int k = 0; k < H; ++k) {
+    double v_next = in.z_ref[k + 1][kVx];
+    if (g.cap[k] < kNone) {
+      const double target =
+          g.v_lead[k] + (g.cap[k] - g.s[k] - desired(g.v[k])) / s.follow_time_constant_s;
+      v_next = std::min(v_next, target);
+    }
+    v_next = std::clamp(v_next, g.v[k] + s.accel_min_mps2 * dt, g.v[k] + s.accel_max_mps2 * dt);
+    v_next = std::max(std::min(v_next, std::max(in.z_ref[k + 1][kVx], 0.0)), 0.0);
+    g.v[k + 1] = v_next;
+    g.s[k + 1] = std::min(g.s[k] + 0.5 * (g.v[k] + v_next) * dt, g.s_ref[k + 1]);
+    changed = changed || g.s[k + 1] < g.s_ref[k + 1] - 1e-9 ||
+              std::abs(v_next - in.z_ref[k + 1][kVx]) > 1e-9;
+  }
+  if (!changed) return false;
+  // Resample: the reference between its samples j, j+1 around s_k (linear; the heading wrapped),
+  // at the slowed speed; the yaw rate and side velocity scale with the speed (v kappa, v beta).
+  int j = 0;
+  for (int k = 0; k <= H; ++k) {
+    while (j + 1 < H && g.s_ref[j + 1] <= g.s[k]) ++j;
+    const double ds = g.s_ref[j + 1] - g.s_ref[j];
+    const double t = ds > 1e-12 ? std::clamp((g.s[k] - g.s_ref[j]) / ds, 0.0, 1.0) : 0.0;
+    const State& a = in.z_ref[j];
+    const State& b = in.z_ref[j + 1];
+    State z = a + t * (b - a);
+    z[kPsi] = a[kPsi] + t * wrapAngle(b[kPsi] - a[kPsi]);
+    const double v_at = z[kVx];
+    const double ratio = v_at > 1e-6 ? g.v[k] / v_at : 0.0;
+    z[kVx] = g.v[k];
+    z[kVy] *= ratio;
+    z[kYawRate] *= ratio;
+    g.z[k] = z;
+    const Input& ua = in.u_ref[j];
+    const Input& ub = in.u_ref[j + 1];
+    g.u[k][kSteer] = ua[kSteer] + t * (ub[kSteer] - ua[kSteer]);
+    g.u[k][kAccel] = k < H ? (g.v[k + 1] - g.v[k]) / dt : 0.0;
+  }
+  g.z[0] = in.z_ref[0];  // step 0 exactly as given (the errors of the present state)
+  g.z[0][kVx] = g.v[0];
+  return true;
+}
 
 // The terminal braking set (safety layer). Our backup manoeuvre from step H ramps at the jerk
 // limit J from a_{H-1} <= a_max to -a_s and holds it, a_s = min(a_b, a_P): braking no harder than

@@ -56,6 +56,10 @@ struct Condensed {
   Eigen::VectorXd e;          ///< 6H, the free response from z~_0 with the affine residuals
   Eigen::VectorXd qbar;       ///< 6H, diag(Q, .., Q, Q_f)
   State zt0 = State::Zero();  ///< z~_0 = z_0 - z_ref,0 (heading wrapped)
+  /// The terminal weight on z~_H when full_terminal (the Riccati terminal cost), else
+  /// diag(qbar's last block).
+  StateMatrix Pf = StateMatrix::Zero();
+  bool full_terminal = false;
   void resize(const QpLayout& l, const MpcSettings& s);
 };
 
@@ -102,6 +106,19 @@ int nearestVehicles(const MpcInput& in, int max_vehicles, std::span<int> order) 
 int distanceRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l, const Condensed& cd,
                  const Plan& prev, const Footprint& own, std::span<std::uint8_t> written,
                  qp::QpProblem& q) noexcept;
+/// The gap-keeping reference's buffers (H + 1 entries each), sized at construction.
+struct GapReference {
+  std::vector<State> z;
+  std::vector<Input> u;
+  std::vector<double> s_ref, s, v, cap, v_lead;
+  void resize(int horizon);
+};
+/// The gap-keeping reference (MpcSettings::gap_reference): the given reference slowed along its
+/// own path where a preceding vehicle in our lane (its nominal prediction) would come closer than
+/// d_des(v). Writes g.z, g.u and returns true when it changed the reference; false (g untouched
+/// but for its scratch) when no vehicle constrains it. Step 0 is never moved.
+bool gapReference(const MpcSettings& s, const MpcInput& in, const Footprint& own,
+                  GapReference& g) noexcept;
 /// Safety layer: the soft comfort deceleration a_i >= accel_min - eps_dec (its coefficients are
 /// constant, set at construction) and v_x,k >= -eps_safety wherever the horizon can reach
 /// standstill. Without the layer the rows stay free.
