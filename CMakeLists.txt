@@ -131,9 +131,30 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/truckmpcConfigVersion.cma
 install(FILES ${PROJECT_BINARY_DIR}/truckmpcConfig.cmake ${PROJECT_BINARY_DIR}/truckmpcConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/truckmpc)
 
+# Python bindings (python/, docs/python.md) for Debian's /usr/bin/python3, also when another
+# python3 (e.g. pyenv's) comes first on PATH; -DPython3_EXECUTABLE=... chooses another. On by
+# default when pybind11 and that Python's development files are found; off by default in the
+# sanitizer and fuzzing builds (an instrumented module needs the sanitizer runtime preloaded
+# into the interpreter).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python of the bindings and their tests")
+endif()
+set(TRUCKMPC_PYTHON_DEFAULT OFF)
+if(NOT TRUCKMPC_SANITIZE AND NOT TRUCKMPC_BUILD_FUZZ)
+  find_package(Python3 COMPONENTS Interpreter Development QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(TRUCKMPC_PYTHON_DEFAULT ON)
+  endif()
+endif()
+option(TRUCKMPC_BUILD_PYTHON "Build the Python module truckmpc (pybind11)" ${TRUCKMPC_PYTHON_DEFAULT})
+
 if(TRUCKMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TRUCKMPC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(TRUCKMPC_BUILD_BENCH)
   add_subdirectory(bench)
