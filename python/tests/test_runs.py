@@ -2,6 +2,7 @@
 """Runs from Python against the CLI's outputs for the same inputs: summary.json identical,
 trace.csv identical, and the trace's arrays equal to trace.csv's values."""
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -117,6 +118,14 @@ def test_seed_and_horizon_overrides_as_cli(cli, tmp_path):
     assert run.spec.seed == 7 and run.spec.controller.horizon == 12
     with open(out / "summary.json") as f:
         assert tm.run(run).summary == json.load(f)
+
+
+def test_trace_is_a_dict_without_pandas(monkeypatch):
+    result = tm.run_file(source("scenarios/straight.yaml"), plant="bicycle")[0]
+    monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` raises ImportError
+    trace = result.trace
+    assert isinstance(trace, dict)
+    assert set(trace) == set(result.trace_arrays())
 
 
 def test_trace_frame_or_dict():
