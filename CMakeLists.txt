@@ -92,6 +92,24 @@ foreach(module ${TRUCKMPC_MODULES})
   list(APPEND TRUCKMPC_MODULE_TARGETS ${t})
 endforeach()
 target_link_libraries(truckmpc_reference PRIVATE pugixml::pugixml)
+# The browser replay's page (data/replay/replay.html.in), embedded in the io library as a raw
+# string literal: an installed binary writes replays without finding a data file. ISO C++ only
+# guarantees string literals of 65,536 characters (-Woverlength-strings of -Wpedantic).
+set(TRUCKMPC_REPLAY_TEMPLATE ${PROJECT_SOURCE_DIR}/data/replay/replay.html.in)
+file(READ ${TRUCKMPC_REPLAY_TEMPLATE} TRUCKMPC_REPLAY_TEMPLATE_TEXT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TRUCKMPC_REPLAY_TEMPLATE})
+string(LENGTH "${TRUCKMPC_REPLAY_TEMPLATE_TEXT}" replay_template_length)
+if(replay_template_length GREATER 65000)
+  message(FATAL_ERROR "data/replay/replay.html.in has ${replay_template_length} characters; "
+                      "at most 65000 fit one string literal")
+endif()
+string(FIND "${TRUCKMPC_REPLAY_TEMPLATE_TEXT}" ")TRUCKMPC_REPLAY" replay_delimiter_at)
+if(NOT replay_delimiter_at EQUAL -1)
+  message(FATAL_ERROR "data/replay/replay.html.in must not contain ')TRUCKMPC_REPLAY'")
+endif()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/replay_template.cpp.in
+  ${PROJECT_BINARY_DIR}/generated/replay_template.cpp @ONLY)
+target_sources(truckmpc_io PRIVATE ${PROJECT_BINARY_DIR}/generated/replay_template.cpp)
 # The QP solver reads neither errno nor the floating-point exception flags: without them, sqrt
 # and the branch-free selects of its scans vectorise (results are unchanged: no reassociation).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

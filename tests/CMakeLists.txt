@@ -58,3 +58,17 @@ add_test(NAME montecarlo_smoke
           -DREQUIRE_NO_COLLISION=${TRUCKMPC_MONTECARLO_REQUIRE_NO_COLLISION}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo_smoke.cmake)
 set_tests_properties(montecarlo_smoke PROPERTIES TIMEOUT 600)
+
+# The browser replay (docs/replay.md): headless Chromium driven by Selenium with Debian's python
+# (/usr/bin/python3, which has python3-selenium; a pyenv python on PATH may not). Skips (exit
+# code 77) only when chromium or chromium-driver is not installed. Screenshots and the measured
+# figures go to <build>/tests/replay_browser/.
+find_program(TRUCKMPC_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT TRUCKMPC_SYSTEM_PYTHON3)
+  find_program(TRUCKMPC_SYSTEM_PYTHON3 python3 REQUIRED)
+endif()
+add_test(NAME replay_browser
+  COMMAND ${TRUCKMPC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/replay/test_replay_browser.py
+          --cli $<TARGET_FILE:truckmpc_app> --source ${PROJECT_SOURCE_DIR}
+          --out ${CMAKE_CURRENT_BINARY_DIR}/replay_browser)
+set_tests_properties(replay_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "plot.hpp"
+#include "truckmpc/io/replay.hpp"
 #include "truckmpc/io/run_output.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 #include "truckmpc/qp/qps_file.hpp"
@@ -25,6 +26,7 @@ struct RunArgs {
   std::string dump_qp;
   double max_qp_failure_rate = 0.05;
   bool no_plots = false;
+  bool html = false;
 };
 
 std::string plantDir(const io::ScenarioRun& r) {
@@ -58,8 +60,11 @@ int runScenario(const RunArgs& a) {
         qp::writeQpsFile(qdir + name, p, "TRUCKMPC_STEP_" + std::to_string(step));
       };
     }
-    const sim::RunResult result = sim::run(r.vehicle, r.trajectory, r.spec, observer);
+    sim::RunSpec spec = r.spec;
+    spec.record_replay = a.html;  // the predicted paths and vehicle poses of the replay
+    const sim::RunResult result = sim::run(r.vehicle, r.trajectory, spec, observer);
     io::writeRunOutputs(dir, r, result);
+    if (a.html) io::writeReplay(dir, r, result);
     std::string why;
     if (!a.no_plots && !plotRuns({dir}, why)) {
       std::cerr << "truckmpc run: plots skipped: " << why << std::endl;
@@ -117,7 +122,8 @@ Command addRunCommand(CLI::App& app) {
       ->check(CLI::Range(1, 200));
   sub->add_option("--seed", a->seed,
                   "noise seed, an integer in [0, 9223372036854775807] (overrides the file)");
-  sub->add_option("--out", a->out, "output folder (summary.json, trace.csv, timing.*, plots)")
+  sub->add_option("--out", a->out,
+                  "output folder (summary.json, trace.csv, timing.*, plots, replay.html)")
       ->capture_default_str();
   sub->add_option("--variant", a->variant, "run only this variant of the file");
   sub->add_option("--dump-qp", a->dump_qp,
@@ -128,6 +134,8 @@ Command addRunCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_flag("--no-plots", a->no_plots, "do not draw the PNG plots");
+  sub->add_flag("--html", a->html,
+                "also write replay.html: the run in the browser, self-contained (docs/replay.md)");
   return {sub, [a]() { return runScenario(*a); }};
 }
 

@@ -17,6 +17,7 @@ struct SuiteArgs {
   std::string scenarios;
   double max_qp_failure_rate = 0.05;
   bool no_plots = false;
+  bool no_html = false;
 };
 
 int runSuiteCommand(const SuiteArgs& a) {
@@ -24,6 +25,7 @@ int runSuiteCommand(const SuiteArgs& a) {
   o.scenarios_dir = a.scenarios.empty() ? dataPath("scenarios") : a.scenarios;
   o.out_dir = a.out;
   o.max_qp_failure_rate = a.max_qp_failure_rate;
+  o.write_replays = !a.no_html;
   o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const experiments::SuiteResult r = experiments::runSuite(o);
   std::cout << "wrote " << a.out << "/results.json, timing.json and report.md" << std::endl;
@@ -67,6 +69,8 @@ Command addSuiteCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_flag("--no-plots", a->no_plots, "do not draw the per-run plots");
+  sub->add_flag("--no-html", a->no_html,
+                "do not write the replay.html of one run per family (docs/replay.md)");
   return {sub, [a]() { return runSuiteCommand(*a); }};
 }
 

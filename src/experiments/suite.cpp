@@ -23,6 +23,7 @@
 #include "io/detail/json_util.hpp"
 #include "truckmpc/common/data_path.hpp"
 #include "truckmpc/experiments/montecarlo.hpp"
+#include "truckmpc/io/replay.hpp"
 #include "truckmpc/io/run_output.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 
@@ -248,14 +249,18 @@ void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std:
   for (const auto& file : files) {
     for (const auto& run : file.runs) {
       const auto t0 = Clock::now();
-      const sim::RunResult r = sim::run(run.vehicle, run.trajectory, run.spec);
+      const std::string& v = run.variant;
+      const bool representative = v.empty() || run.scenario == "real_road" ||
+                                  v == "w5_1.3m_ay_off" || v == "w5_1.3m_ay_on" ||
+                                  v == "sigma_0.3_seed_1" || v == "kf_sigma_0.3_seed_1";
+      const bool replay = opt.write_runs && opt.write_replays && plots && representative;
+      sim::RunSpec spec = run.spec;
+      spec.record_replay = replay;  // recording changes nothing in the run itself
+      const sim::RunResult r = sim::run(run.vehicle, run.trajectory, spec);
       if (opt.write_runs) {
         const std::string dir = opt.out_dir + "/runs/" + run.spec.name;
         writeRunOutputs(dir, run, r);
-        const std::string& v = run.variant;
-        const bool representative = v.empty() || run.scenario == "real_road" ||
-                                    v == "w5_1.3m_ay_off" || v == "w5_1.3m_ay_on" ||
-                                    v == "sigma_0.3_seed_1" || v == "kf_sigma_0.3_seed_1";
+        if (replay) io::writeReplay(dir, run, r);
         if (plots && representative) d.run_dirs.push_back(dir);
       }
       d.experiments.push_back(io::detail::summaryObject(run, r));

@@ -305,7 +305,7 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
 // An OpenDRIVE lane's centre line as raw road points (the input of a CSV road): `file`, `route`
 // (a list of road ids) or `road` (one id), `lane`, `ds_m`.
 reference::RoadCsv readOpenDriveLane(YamlMap& road, const YAML::Node& node, const std::string& file,
-                                     std::string& note) {
+                                     std::string& note, ScenarioRun& base) {
   const std::string xodr = resolveFile(road.string("file"), file);
   std::vector<std::string> route;
   if (road.has("route") == road.has("road")) {
@@ -342,6 +342,8 @@ reference::RoadCsv readOpenDriveLane(YamlMap& road, const YAML::Node& node, cons
     raw.x_m.push_back(pts[i].x_m);
     raw.y_m.push_back(pts[i].y_m);
     raw.psi_rad.push_back(pts[i].heading_rad);
+    base.lane_left_xy.emplace_back(pts[i].left_x_m, pts[i].left_y_m);
+    base.lane_right_xy.emplace_back(pts[i].right_x_m, pts[i].right_y_m);
   }
   std::string ids;
   for (const std::string& id : route) ids += (ids.empty() ? "" : ",") + id;
@@ -373,6 +375,7 @@ reference::Path readRoad(YamlMap& root, const YAML::Node& node, const std::strin
     lc.lead_out_m = road.number("lead_out_m", 0.0, 1e4, lc.lead_out_m);
     lc.speed_mps = v_cruise;
     path = reference::makeLaneChange(lc);
+    base.lane_width_m = lc.lane_width_m;
     const auto [first, second] = reference::laneChangeCurves(lc);
     base.control_points = {first.p0, first.p1, first.p2, second.p1, second.p2};
   } else if (type == "turn") {
@@ -392,7 +395,7 @@ reference::Path readRoad(YamlMap& root, const YAML::Node& node, const std::strin
     std::string source;
     const reference::RoadCsv raw =
         type == "csv" ? reference::readRoadCsv(resolveFile(road.string("file"), file))
-                      : readOpenDriveLane(road, node["road"], file, source);
+                      : readOpenDriveLane(road, node["road"], file, source, base);
     // OpenDRIVE points are exact map geometry, a CSV's are measured.
     o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, type == "csv" ? o.noise_std_m : 0.01);
     // A drivable reference: map centre lines can bend more sharply than the truck can steer

@@ -287,6 +287,21 @@ int anchoredSample(const reference::Trajectory& ref, const State& z, int kr, int
   return kr;
 }
 
+// Step k's predicted positions and vehicle poses into the run's preallocated recordings.
+void recordReplay(int k, const mpc::MpcResult& r, const std::vector<mpc::OtherVehicle>& others,
+                  RunResult& out) noexcept {
+  const std::size_t n = r.z_pred.size();
+  if ((k + 1) * n > out.predicted_xy.size()) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.predicted_xy[k * n + i] = Eigen::Vector2d(r.z_pred[i][kX], r.z_pred[i][kY]);
+  }
+  const std::size_t v_count = others.size();
+  for (std::size_t v = 0; v < v_count; ++v) {
+    const auto& o = others[v];
+    out.vehicle_poses[k * v_count + v] = {o.x_m, o.y_m, o.heading_rad, o.speed_mps};
+  }
+}
+
 // A command this far below the reference's acceleration while a vehicle is constrained counts
 // as being held back by it [m/s^2].
 constexpr double kHeldBackAccelMarginMps2 = 0.1;
@@ -332,6 +347,11 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   const double own_front_m = cs.gap_between_bumpers ? params.chassis.frontBumperM() : 0.0;
   detail::SafetyMonitor monitor(body, own_half_width + cs.lateral_clearance_m, traffic);
   monitor.observe(0.0, plant->state());
+  // The replay's recordings, sized once: the loop only writes into them.
+  if (spec.record_replay) {
+    out.predicted_xy.assign(static_cast<std::size_t>(steps) * (H + 1), Eigen::Vector2d::Zero());
+    out.vehicle_poses.assign(static_cast<std::size_t>(steps) * nveh, VehiclePose{});
+  }
 
   Input u_prev = ref.u[0];
   double max_lat = 0.0, max_long = 0.0;
@@ -386,12 +406,17 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     TraceRow row = traceRow(t, z, ref, kr, r, *plant);
     measureGap(z, others, cs, own_half_width, own_front_m, row);
     out.trace.push_back(row);
+    if (spec.record_replay) recordReplay(k, r, others, out);
 
     plant->advance(r.u, dt, max_lat, max_long,
                    [&](double elapsed) { return monitor.observe(t + elapsed, plant->state()); });
     u_prev = r.u;
   }
   if (monitor.collided()) out.end = RunEnd::kCollision;
+  if (spec.record_replay) {  // a run cut short by a collision: only its steps
+    out.predicted_xy.resize(out.trace.size() * (H + 1));
+    out.vehicle_poses.resize(out.trace.size() * nveh);
+  }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.metrics = computeMetrics(out.trace, dt);

@@ -27,6 +27,9 @@ struct SuiteOptions {
   std::string scenarios_dir;  ///< folder holding the shipped scenarios/*.yaml
   std::string out_dir;        ///< where results.json, report.md and runs/ go
   bool write_runs = true;     ///< write runs/<name>/{summary.json, trace.csv, timing.*}
+  /// With write_runs: also a replay.html (docs/replay.md) for one representative run of each
+  /// family (the runs of SuiteResult::plot_dirs).
+  bool write_replays = true;
   /// A run whose share of control steps with a failed QP or a fallback exceeds this is listed
   /// in SuiteResult::failed_runs [-]; the largest-offset search, which runs until the
   /// controller fails, is not checked.

@@ -20,6 +20,10 @@
 
 namespace truckmpc::io {
 
+/// The lane width assumed where a road gives none (straight, turn and CSV roads): a motorway
+/// lane [m].
+inline constexpr double kDefaultLaneWidthM = 3.5;
+
 /// One fully-resolved run of a scenario file (one variant, one plant).
 struct ScenarioRun {
   std::string scenario;   ///< the file's `name`
@@ -31,6 +35,12 @@ struct ScenarioRun {
   reference::Path path;  ///< the reference path of the road
   /// The Bezier control points of a lane change or turn (thesis figures 4.2, 4.4), else empty.
   std::vector<Eigen::Vector2d> control_points;
+  /// The driven lane's width: a lane change's lane_width_m, else kDefaultLaneWidthM (roads
+  /// whose lane is not mapped) [m].
+  double lane_width_m = kDefaultLaneWidthM;
+  /// An OpenDRIVE road's lane edges as mapped (left and right, seen driving; the lane widths of
+  /// the map), one point per lane sample; empty for other roads [m].
+  std::vector<Eigen::Vector2d> lane_left_xy, lane_right_xy;
   reference::Trajectory trajectory;
   sim::RunSpec spec;  ///< spec.name = scenario[/variant]/plant
   /// The `randomize` section (truckmpc montecarlo), when the file has one; `spec.vehicles` holds

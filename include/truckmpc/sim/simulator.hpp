@@ -209,6 +209,10 @@ struct RunSpec {
   double retime_threshold_m = 0.5;
   std::vector<ScriptedVehicle> vehicles;
   mpc::MpcSettings controller;
+  /// Also record, at every control step, the controller's predicted positions and the other
+  /// vehicles' poses (RunResult::predicted_xy, vehicle_poses; for the browser replay,
+  /// docs/replay.md). Their storage is allocated once before the loop; off, nothing is recorded.
+  bool record_replay = false;
 
   /// Throws std::invalid_argument naming the field when a value is not allowed.
   void validate() const;
@@ -299,6 +303,13 @@ struct RunResult {
   RunEnd end = RunEnd::kCompleted;
   std::vector<TraceRow> trace;
   RunMetrics metrics;
+  /// With spec.record_replay: the controller's predicted X, Y of z_0..z_H at every control step,
+  /// step k's at [k (H+1), (k+1) (H+1)) (size trace.size() (H+1)); empty otherwise [m].
+  std::vector<Eigen::Vector2d> predicted_xy;
+  /// With spec.record_replay: the other vehicles' true poses (their scripts, cut-ins resolved)
+  /// at every control step, step k's at [k V, (k+1) V) for V = spec.vehicles.size(); empty
+  /// otherwise.
+  std::vector<VehiclePose> vehicle_poses;
 };
 
 /// Called after every control step with the step index and its QP (for --dump-qp).
