@@ -213,10 +213,17 @@ def main():
         run_cli(args.cli, os.path.join(scen, "real_road.yaml"), "hhr_racetrack", "four-wheel", out)
         html = os.path.join(out, "replay.html")
         size = os.path.getsize(html)
-        wall, ready = open_page(driver, html)
-        errors = severe(driver)
-        if errors:
-            fail("console errors on loading " + html + ": " + json.dumps(errors))
+        # Three loads: the first in a browser just started, two more (the figures vary with the
+        # machine's load; the median is reported).
+        loads = []
+        for _ in range(3):
+            loads.append(open_page(driver, html))
+            errors = severe(driver)
+            if errors:
+                fail("console errors on loading " + html + ": " + json.dumps(errors))
+        wall = sorted(w for w, _ in loads)[1]
+        ready = sorted(r for _, r in loads)[1]
+        startup = driver.execute_script("return window.truckmpcReplay.startup")
         trace = read_trace(os.path.join(out, "trace.csv"))
         checked = check_slider(driver, trace, front, rear, width, "hhr_racetrack")
         # A screenshot at a quarter of the run, the plots' window at 120 s.
@@ -238,7 +245,11 @@ def main():
             fail("console errors while moving the slider and playing: " + json.dumps(errors))
         figures["hhr_racetrack"] = {
             "html_bytes": size, "frames": len(trace), "load_wall_s": round(wall, 3),
-            "first_draw_s": round(ready, 3), "slider_positions_checked": checked,
+            "first_draw_s": round(ready, 3),
+            "first_draw_s_each_load": [round(r, 3) for _, r in loads],
+            "last_load_startup_ms": {k: round(v, 1) for k, v in startup.items()},
+            "load_average": os.getloadavg()[0], "cpus": os.cpu_count(),
+            "slider_positions_checked": checked,
             "screenshot": shot}
 
         # 2. Traffic: the cut-in, whose other vehicle is drawn with its footprint.
@@ -273,9 +284,11 @@ def main():
     h = figures["hhr_racetrack"]
     print(f"hhr_racetrack replay: {h['html_bytes'] / 1e6:.2f} MB "
           f"(target <= 5 MB: {'holds' if h['html_bytes'] <= 5e6 else 'missed'}), "
-          f"{h['frames']} frames, loaded in {h['load_wall_s']:.2f} s, first drawing at "
-          f"{h['first_draw_s']:.2f} s (target <= 2 s: "
-          f"{'holds' if h['first_draw_s'] <= 2.0 else 'missed'})")
+          f"{h['frames']} frames; median of 3 loads: loaded in {h['load_wall_s']:.2f} s, first "
+          f"drawing at {h['first_draw_s']:.2f} s (target <= 2 s: "
+          f"{'holds' if h['first_draw_s'] <= 2.0 else 'missed'}; each load "
+          f"{h['first_draw_s_each_load']} s; load average {h['load_average']:.1f} on "
+          f"{h['cpus']} cpus)")
     print("screenshots: " + h["screenshot"] + ", " + figures["cut_in"]["screenshot"])
     with open(os.path.join(args.out, "figures.json"), "w") as f:
         json.dump(figures, f, indent=2)
