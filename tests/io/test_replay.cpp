@@ -18,6 +18,10 @@
 #include "truckmpc/io/replay.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 
+// Counts every operator new and malloc of the process (the one file of test_io that includes it;
+// after the headers that declare the allocation functions).
+#include "support/alloc_counter.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -88,6 +92,40 @@ TEST(ReplayRecording, OffRecordsNothingAndOnChangesNothingInTheRun) {
     ASSERT_EQ(rec.trace[k].z, plain.trace[k].z) << "step " << k;
     ASSERT_EQ(rec.trace[k].u, plain.trace[k].u) << "step " << k;
   }
+}
+
+// The recordings are allocated once before the loop: recording adds exactly two allocations to
+// a run, whatever its length, and none per step.
+TEST(ReplayRecording, AddsTwoAllocationsPerRunAndNonePerStep) {
+  if (!kCountingAllocations) GTEST_SKIP() << "allocation counting is off (sanitizer build)";
+  ScenarioRun run = loadRun("follow_slower", truckmpc::sim::PlantKind::kBicycle);
+  auto allocations = [&](double duration_s, bool record) {
+    run.spec.duration_s = duration_s;
+    run.spec.record_replay = record;
+    g_allocations = 0;
+    g_counting = true;
+    const RunResult r = truckmpc::sim::run(run.vehicle, run.trajectory, run.spec);
+    g_counting = false;
+    EXPECT_EQ(r.predicted_xy.empty(), !record);
+    return g_allocations.load();
+  };
+  const long plain_short = allocations(4.0, false), plain_long = allocations(8.0, false);
+  const long rec_short = allocations(4.0, true), rec_long = allocations(8.0, true);
+  // Two vectors' allocations in the counter's units (on glibc operator new and the malloc under
+  // it both count).
+  g_allocations = 0;
+  g_counting = true;
+  {
+    std::vector<Eigen::Vector2d> a;
+    a.assign(10, Eigen::Vector2d::Zero());
+    std::vector<truckmpc::sim::VehiclePose> b;
+    b.assign(10, {});
+  }
+  g_counting = false;
+  const long two_vectors = g_allocations.load();
+  ASSERT_GE(two_vectors, 2);
+  EXPECT_EQ(rec_short - plain_short, two_vectors);
+  EXPECT_EQ(rec_long - plain_long, two_vectors);
 }
 
 // Without noise the prediction starts at the true state, and its first step lands where the

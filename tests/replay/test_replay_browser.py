@@ -27,8 +27,9 @@ import sys
 import tempfile
 import time
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMEDRIVER = "/usr/bin/chromedriver"
+# Debian's packages; the environment may name others.
+CHROMIUM = os.environ.get("TRUCKMPC_CHROMIUM", "/usr/bin/chromium")
+CHROMEDRIVER = os.environ.get("TRUCKMPC_CHROMEDRIVER", "/usr/bin/chromedriver")
 SKIP = 77
 # The replay's quantisation: positions to 1 cm (0.5 cm per coordinate, 0.71 cm as a distance),
 # headings to 1e-4 rad (0.5e-4 rad: 0.24 mm at the 4.8 m rear bumper); 0.1 mm for the rest.
