@@ -535,6 +535,81 @@ void reportTable63(std::ostringstream& md, std::vector<Target>& targets, const S
   }
 }
 
+// The estimators under noise (issue 13 items 3 and 5): sigma up to 0.5 m, five seeds each, the
+// comfort figures beside the tracking errors and the estimate against the plant's truth.
+void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
+                           const SuiteData& d) {
+  using sim::PlantKind;
+  md << "\n## State estimation under noise (σ up to 0.5 m, five seeds each)\n\n"
+     << "Four-wheel plant, straight road at 10 m/s, 30 s. Estimators: none (the thesis: the "
+        "controller sees the noisy X, Y and the true heading and speeds), the odometry Kalman "
+        "filter (X, Y only; true heading and speeds), and the EKF (the default whenever a run has "
+        "noise: 10 Hz GNSS, 100 Hz wheel speed with a 1 % scale error, gyro with a 5 mrad/s bias; "
+        "the controller sees its X, Y, ψ, v_x, v_y, r; docs/estimator.md), at σ = 0.5 m also with "
+        "a dual-antenna GNSS heading (0.005 rad). Tracking errors: mean "
+        "of the five seeds' means, and the worst seed's mean and maximum; the comfort figures: the "
+        "worst seed (a_y, a_x at every 1 ms plant step; jerk of a_x and the steering command's "
+        "rate at T_s); the estimate: RMS against the plant's truth at the control instants, mean "
+        "of the seeds; NIS: mean normalised innovation squared of the GNSS positions (2 for a "
+        "consistent filter).\n\n"
+     << "| σ | estimator | Δy mean | Δy mean, worst seed | Δy max | Δx mean | max \\|a_y\\| | max "
+        "\\|a_x\\| | max jerk | max steer rate | position RMS | cross-track RMS | heading RMS | "
+        "speed RMS | NIS |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const char* sigmas[] = {"0.1", "0.2", "0.3", "0.4", "0.5"};
+  const std::pair<const char*, const char*> estimators[] = {
+      {"", "none"},
+      {"kf_", "odometry Kalman"},
+      {"ekf_", "EKF"},
+      {"ekf_heading_", "EKF + GNSS heading 0.005 rad"}};
+  for (const char* sig : sigmas) {
+    for (const auto& [prefix, label] : estimators) {
+      double dy = 0, dyw = 0, dymax = 0, dx = 0, ay = 0, ax = 0, jerk = 0, rate = 0;
+      double pos = 0, cross = 0, psi = 0, v = 0, nis = 0;
+      int n = 0;
+      for (int seed = 1; seed <= 5; ++seed) {
+        const Done* r = find(d.done, "noise",
+                             std::string(prefix) + "sigma_" + sig + "_seed_" + std::to_string(seed),
+                             PlantKind::kFourWheel);
+        if (!r) continue;
+        const auto& m = r->m;
+        dy += m.all.lateral_mean_m;
+        dyw = std::max(dyw, m.all.lateral_mean_m);
+        dymax = std::max(dymax, m.all.lateral_max_m);
+        dx += m.all.longitudinal_mean_m;
+        ay = std::max(ay, m.max_lateral_accel_mps2);
+        ax = std::max(ax, m.max_abs_long_accel_mps2);
+        jerk = std::max(jerk, m.max_jerk_mps3);
+        rate = std::max(rate, m.max_steer_rate_rad_s);
+        pos += m.estimation.position_rms_m;
+        cross += m.estimation.cross_track_rms_m;
+        psi += m.estimation.heading_rms_rad;
+        v += m.estimation.speed_rms_mps;
+        nis += m.estimation.gnss_position.nisMean();
+        ++n;
+      }
+      if (n == 0) continue;
+      const bool has_nis = std::string(prefix).starts_with("ekf");
+      md << "| " << sig << " m | " << label << " | " << fmt(dy / n) << " m | " << fmt(dyw)
+         << " m | " << fmt(dymax) << " m | " << fmt(dx / n) << " m | " << fmt(ay, 2) << " m/s² | "
+         << fmt(ax, 2) << " m/s² | " << fmt(jerk, 1) << " m/s³ | " << fmt(rate, 3) << " rad/s | "
+         << fmt(pos / n) << " m | " << fmt(cross / n) << " m | " << fmt(psi / n, 4) << " rad | "
+         << fmt(v / n) << " m/s | " << (has_nis ? fmt(nis / n, 2) : std::string("–")) << " |\n";
+      if (std::string(sig) == "0.5" && has_nis) {
+        const std::string w = std::string("noise σ = 0.5 m, ") + label + " (five seeds): ";
+        targets.push_back(
+            targetAtMost(w + "lateral mean <= 0.05 m (worst seed)", dyw, 0.05, fmt(dyw, 4) + " m"));
+        targets.push_back(
+            targetAtMost(w + "lateral max <= 0.20 m", dymax, 0.20, fmt(dymax) + " m"));
+        targets.push_back(
+            targetAtMost(w + "|a_y| <= 2 m/s² at every plant step", ay, 2.0, fmt(ay, 2) + " m/s²"));
+        targets.push_back(
+            targetAtMost(w + "|a_x| <= 2 m/s² at every plant step", ax, 2.0, fmt(ax, 2) + " m/s²"));
+      }
+    }
+  }
+}
+
 // Section 6.3 (other vehicles) and 6.4 (real roads).
 void reportTrafficAndRoads(std::ostringstream& md, std::vector<Target>& targets, const SuiteData& d,
                            const ThesisFigures& th) {
@@ -805,6 +880,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   reportTable61(md, targets, d, th);
   reportTable62(md, targets, d, th);
   reportTable63(md, targets, d, th);
+  reportNoiseEstimators(md, targets, d);
   reportTrafficAndRoads(md, targets, d, th);
   reportSafetyInTraffic(md, targets, d);
   reportTiming(md, targets, d, th);

@@ -30,6 +30,48 @@ nlohmann::ordered_json errorsJson(const sim::ErrorMetrics& e) {
   return j;
 }
 
+nlohmann::ordered_json innovationJson(const sim::InnovationStats& st) {
+  nlohmann::ordered_json j;
+  j["dim"] = st.dim;
+  j["accepted"] = st.accepted;
+  j["rejected"] = st.rejected;
+  j["skipped_nonfinite"] = st.skipped_nonfinite;
+  j["resets"] = st.resets;
+  j["nis_mean"] = number(st.nisMean());
+  nlohmann::ordered_json mean = nlohmann::ordered_json::array(),
+                         sd = nlohmann::ordered_json::array();
+  for (int i = 0; i < st.dim; ++i) {
+    mean.push_back(number(st.mean(i)));
+    sd.push_back(number(st.stddev(i)));
+  }
+  j["innovation_mean"] = mean;
+  j["innovation_std"] = sd;
+  return j;
+}
+
+// The state the controller saw against the truth, and the EKF's innovations.
+nlohmann::ordered_json estimationJson(const sim::EstimationMetrics& e) {
+  nlohmann::ordered_json j;
+  j["position_rms_m"] = number(e.position_rms_m);
+  j["cross_track_rms_m"] = number(e.cross_track_rms_m);
+  j["heading_rms_rad"] = number(e.heading_rms_rad);
+  j["speed_rms_mps"] = number(e.speed_rms_mps);
+  j["yaw_rate_rms_rad_s"] = number(e.yaw_rate_rms_rad_s);
+  if (e.gnss_position.dim > 0) {
+    j["gnss_position"] = innovationJson(e.gnss_position);
+    if (e.gnss_heading.accepted + e.gnss_heading.rejected > 0) {
+      j["gnss_heading"] = innovationJson(e.gnss_heading);
+    }
+    j["odometry_skipped"] = e.odometry_skipped;
+    j["gyro_bias_true_rad_s"] = number(e.gyro_bias_true_rad_s);
+    j["gyro_bias_estimate_rad_s"] = number(e.gyro_bias_estimate_rad_s);
+    j["gyro_bias_std_rad_s"] = number(e.gyro_bias_std_rad_s);
+    j["wheel_gain_true"] = number(e.wheel_gain_true);
+    j["wheel_gain_estimate"] = number(e.wheel_gain_estimate);
+  }
+  return j;
+}
+
 template <int N>
 nlohmann::ordered_json vecJson(const Eigen::Matrix<double, N, 1>& v) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();
@@ -60,6 +102,8 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   j["max_roll_rad"] = number(m.max_roll_rad);
   j["max_abs_long_accel_mps2"] = number(m.max_abs_long_accel_mps2);
   j["max_jerk_mps3"] = number(m.max_jerk_mps3);
+  j["max_steer_rate_rad_s"] = number(m.max_steer_rate_rad_s);
+  if (s.position_noise_std_m > 0.0) j["estimation"] = estimationJson(m.estimation);
   j["min_gap_m"] = number(m.min_gap_m);
   j["min_gap_margin_m"] = number(m.min_gap_margin_m);
   j["safe_distance_violations"] = m.safe_distance_violations;
@@ -91,7 +135,20 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   p["prediction_tyres"] = sim::toString(s.prediction_tyres);
   p["initial_lateral_offset_m"] = s.initial_lateral_offset_m;
   p["position_noise_std_m"] = s.position_noise_std_m;
-  p["estimator"] = s.odometry_kalman ? "odometry_kalman" : "none";
+  p["estimator"] = s.position_noise_std_m > 0.0 ? sim::toString(s.estimator) : "none";
+  if (s.position_noise_std_m > 0.0 && s.estimator == sim::EstimatorKind::kEkf) {
+    const auto& se = s.sensors;
+    p["sensors"] = {{"gnss_rate_hz", se.gnss_rate_hz},
+                    {"gnss_heading_std_rad", se.gnss_heading_std_rad},
+                    {"imu_rate_hz", se.imu_rate_hz},
+                    {"wheel_speed_std_mps", se.wheel_speed_std_mps},
+                    {"wheel_speed_scale_error", se.wheel_speed_scale_error},
+                    {"gyro_std_rad_s", se.gyro_std_rad_s},
+                    {"gyro_bias_rad_s", se.gyro_bias_rad_s},
+                    {"gyro_bias_walk_rad_s_sqrt_s", se.gyro_bias_walk_rad_s_sqrt_s},
+                    {"map_heading_std_rad", se.map_heading_std_rad},
+                    {"model_position_std_m_sqrt_s", se.model_position_std_m_sqrt_s}};
+  }
   p["vehicles"] = static_cast<int>(s.vehicles.size());
   p["vehicle"] = run.vehicle.name;
   j["parameters"] = p;

@@ -279,11 +279,43 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
     spec.initial_lateral_offset_m = i->number("lateral_offset_m", -20.0, 20.0, 0.0);
     i->finish();
   }
+  // The estimator: noise.estimator (the thesis' block) or sensors.estimator, not both.
+  const std::vector<std::string> estimators = {"ekf", "kalman", "odometry_kalman", "none"};
+  auto estimatorKind = [](const std::string& e) {
+    if (e == "none") return sim::EstimatorKind::kNone;
+    return e == "ekf" ? sim::EstimatorKind::kEkf : sim::EstimatorKind::kOdometryKalman;
+  };
+  bool estimator_given = false;
   if (auto n = root.optionalMap("noise")) {
     spec.position_noise_std_m = n->number("position_std_m", 0.0, 10.0, 0.0);
-    spec.odometry_kalman =
-        n->choice("estimator", {"none", "odometry_kalman"}, "none") == "odometry_kalman";
+    if (n->has("estimator")) {
+      spec.estimator = estimatorKind(n->choice("estimator", estimators, "ekf"));
+      estimator_given = true;
+    }
     spec.odometry_std_mps = n->number("odometry_std_mps", 0.0, 5.0, spec.odometry_std_mps);
+    n->finish();
+  }
+  if (auto n = root.optionalMap("sensors")) {
+    if (n->has("estimator")) {
+      if (estimator_given) {
+        n->fail("estimator", "is given twice (also noise.estimator); allowed: one of the two");
+      }
+      spec.estimator = estimatorKind(n->choice("estimator", estimators, "ekf"));
+    }
+    auto& se = spec.sensors;
+    se.gnss_rate_hz = n->number("gnss_rate_hz", 0.1, 1000.0, se.gnss_rate_hz);
+    se.gnss_heading_std_rad = n->number("gnss_heading_std_rad", 0.0, 1.0, se.gnss_heading_std_rad);
+    se.imu_rate_hz = n->number("imu_rate_hz", 1.0, 1000.0, se.imu_rate_hz);
+    se.wheel_speed_std_mps = n->number("wheel_speed_std_mps", 0.0, 5.0, se.wheel_speed_std_mps);
+    se.wheel_speed_scale_error =
+        n->number("wheel_speed_scale_error", -0.2, 0.2, se.wheel_speed_scale_error);
+    se.gyro_std_rad_s = n->number("gyro_std_rad_s", 0.0, 1.0, se.gyro_std_rad_s);
+    se.gyro_bias_rad_s = n->number("gyro_bias_rad_s", -0.2, 0.2, se.gyro_bias_rad_s);
+    se.gyro_bias_walk_rad_s_sqrt_s =
+        n->number("gyro_bias_walk_rad_s_sqrt_s", 0.0, 0.1, se.gyro_bias_walk_rad_s_sqrt_s);
+    se.map_heading_std_rad = n->number("map_heading_std_rad", 1e-6, 1.0, se.map_heading_std_rad);
+    se.model_position_std_m_sqrt_s =
+        n->number("model_position_std_m_sqrt_s", 0.0, 10.0, se.model_position_std_m_sqrt_s);
     n->finish();
   }
   spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);

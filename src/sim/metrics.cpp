@@ -41,6 +41,8 @@ RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s) {
     if (i > 0) {
       m.max_jerk_mps3 = std::max(m.max_jerk_mps3,
                                  std::abs(r.long_accel_mps2 - trace[i - 1].long_accel_mps2) / dt_s);
+      m.max_steer_rate_rad_s =
+          std::max(m.max_steer_rate_rad_s, std::abs(r.u[kSteer] - trace[i - 1].u[kSteer]) / dt_s);
     }
     if (std::isfinite(r.gap_m)) {
       m.min_gap_m = std::isfinite(m.min_gap_m) ? std::min(m.min_gap_m, r.gap_m) : r.gap_m;

@@ -33,6 +33,17 @@ const char* toString(LongitudinalInterface i) noexcept {
 const char* toString(RunEnd e) noexcept {
   return e == RunEnd::kCompleted ? "completed" : "collision";
 }
+const char* toString(EstimatorKind e) noexcept {
+  switch (e) {
+    case EstimatorKind::kNone:
+      return "none";
+    case EstimatorKind::kOdometryKalman:
+      return "kalman";
+    case EstimatorKind::kEkf:
+      return "ekf";
+  }
+  return "?";
+}
 const char* toString(PredictionTyres t) noexcept {
   return t == PredictionTyres::kMatched ? "matched" : "table_5_1";
 }
@@ -57,6 +68,7 @@ void RunSpec::validate() const {
       "retime_threshold_m", retime_threshold_m, "[0, 100] m");
   require(std::isfinite(odometry_std_mps) && odometry_std_mps >= 0.0 && odometry_std_mps <= 5.0,
           "odometry_std_mps", odometry_std_mps, "[0, 5] m/s");
+  sensors.validate();
   require(std::isfinite(initial_lateral_offset_m) && std::abs(initial_lateral_offset_m) <= 20.0,
           "initial_lateral_offset_m", initial_lateral_offset_m, "[-20, 20] m");
   for (const auto& v : vehicles) {
@@ -287,6 +299,133 @@ int anchoredSample(const reference::Trajectory& ref, const State& z, int kr, int
   return kr;
 }
 
+// The EKF stage of a run: the simulated sensors at their rates (odometry after the plant steps,
+// GNSS at the control instants) and the filter between them and the controller.
+class EkfStage {
+ public:
+  EkfStage(const vehicle::VehicleParams& params, const RunSpec& spec)
+      : spec_(spec.sensors),
+        sensors_(spec.sensors, spec.position_noise_std_m, spec.seed),
+        ekf_(settings(params, spec)),
+        odo_dt_(1.0 / spec.sensors.imu_rate_hz),
+        gnss_dt_(1.0 / spec.sensors.gnss_rate_hz),
+        lr_m_(params.chassis.lr_m) {}
+
+  // The odometry is sampled at every multiple of its period (or at every plant step when the
+  // plant's step is longer) and propagates the filter.
+  void afterPlantStep(double t_s, const State& truth) noexcept {
+    if (t_s < next_odo_ - kTimeEps) return;
+    const OdometrySample o = sensors_.odometry(truth, t_s - last_odo_);
+    ekf_.predict(o, t_s - last_odo_);
+    if (std::isfinite(o.wheel_speed_mps) && std::isfinite(o.gyro_rad_s)) {
+      sum_w_ += o.wheel_speed_mps;
+      sum_g_ += o.gyro_rad_s;
+      ++n_odo_;
+    }
+    last_odo_ = t_s;
+    while (next_odo_ <= t_s + kTimeEps) next_odo_ += odo_dt_;
+  }
+
+  // The state the controller sees at t_s: a GNSS fix when one is due (the first starts the
+  // filter, with the map's heading map_heading_rad unless the receiver gives one).
+  State atControlInstant(double t_s, const State& truth, double map_heading_rad) noexcept {
+    if (!started_) {
+      ekf_.predict(sensors_.odometry(truth, 0.0), 0.0);  // the first sample: v_x and r now
+      last_odo_ = t_s;
+      next_odo_ = t_s + odo_dt_;
+      started_ = true;
+    }
+    if (t_s >= next_gnss_ - kTimeEps) {
+      const GnssFix fix = sensors_.gnss(truth);
+      if (!ekf_.initialised()) {
+        const bool gnss_heading = std::isfinite(fix.heading_rad);
+        ekf_.initialise(fix.x_m, fix.y_m, gnss_heading ? fix.heading_rad : map_heading_rad,
+                        gnss_heading ? spec_.gnss_heading_std_rad : spec_.map_heading_std_rad);
+      } else {
+        ekf_.updatePosition(fix.x_m, fix.y_m);
+        if (spec_.gnss_heading_std_rad > 0.0) ekf_.updateHeading(fix.heading_rad);
+      }
+      while (next_gnss_ <= t_s + kTimeEps) next_gnss_ += gnss_dt_;
+    }
+    // Before the first usable fix the controller sees the truth (never happens with finite
+    // fixes: the first comes at t = 0).
+    if (!ekf_.initialised()) return truth;
+    // The speeds the controller sees: the mean of the odometry samples of the last control
+    // period (the IMU decimated to the control rate: its white noise divided by the square root
+    // of their number, at the price of half a period's delay), with the filter's gain and bias.
+    State z = ekf_.vehicleState();
+    if (n_odo_ > 0) {
+      const Ekf::Vector& x = ekf_.mean();
+      z[kVx] = x[Ekf::kEgain] * sum_w_ / n_odo_;
+      z[kYawRate] = sum_g_ / n_odo_ - x[Ekf::kEbias];
+      z[kVy] = lr_m_ * z[kYawRate];
+    }
+    sum_w_ = sum_g_ = 0.0;
+    n_odo_ = 0;
+    return z;
+  }
+
+  void fill(EstimationMetrics& m) const noexcept {
+    m.gnss_position = ekf_.positionStats();
+    m.gnss_heading = ekf_.headingStats();
+    m.odometry_skipped = ekf_.skippedOdometry();
+    m.gyro_bias_true_rad_s = sensors_.gyroBias();
+    m.gyro_bias_estimate_rad_s = ekf_.mean()[Ekf::kEbias];
+    m.gyro_bias_std_rad_s = std::sqrt(ekf_.covariance()(Ekf::kEbias, Ekf::kEbias));
+    m.wheel_gain_true = 1.0 / (1.0 + spec_.wheel_speed_scale_error);
+    m.wheel_gain_estimate = ekf_.mean()[Ekf::kEgain];
+  }
+
+ private:
+  static constexpr double kTimeEps = 1e-9;  // [s]
+  // The filter is told the sensors' data-sheet noise, never the simulated bias or scale error.
+  static EkfSettings settings(const vehicle::VehicleParams& params, const RunSpec& spec) {
+    EkfSettings e;
+    e.gnss_position_std_m = std::max(spec.position_noise_std_m, 1e-3);
+    e.gnss_heading_std_rad = spec.sensors.gnss_heading_std_rad;
+    e.wheel_speed_std_mps = spec.sensors.wheel_speed_std_mps;
+    e.gyro_std_rad_s = spec.sensors.gyro_std_rad_s;
+    e.gyro_bias_walk_rad_s_sqrt_s = spec.sensors.gyro_bias_walk_rad_s_sqrt_s;
+    e.model_position_std_m_sqrt_s = spec.sensors.model_position_std_m_sqrt_s;
+    e.lr_m = params.chassis.lr_m;
+    return e;
+  }
+  SensorSpec spec_;
+  SimulatedSensors sensors_;
+  Ekf ekf_;
+  double odo_dt_, gnss_dt_;
+  double lr_m_;
+  bool started_ = false;
+  double last_odo_ = 0.0, next_odo_ = 0.0, next_gnss_ = 0.0;
+  double sum_w_ = 0.0, sum_g_ = 0.0;  // odometry since the last control instant
+  int n_odo_ = 0;
+};
+
+// The state the controller saw against the truth, summed over the control instants.
+struct EstimationErrors {
+  double pos2 = 0.0, cross2 = 0.0, psi2 = 0.0, v2 = 0.0, r2 = 0.0;
+  int n = 0;
+  void add(const State& seen, const State& truth) noexcept {
+    const double ex = seen[kX] - truth[kX], ey = seen[kY] - truth[kY];
+    const double cross = -std::sin(truth[kPsi]) * ex + std::cos(truth[kPsi]) * ey;
+    const double epsi = wrapAngle(seen[kPsi] - truth[kPsi]);
+    pos2 += ex * ex + ey * ey;
+    cross2 += cross * cross;
+    psi2 += epsi * epsi;
+    v2 += (seen[kVx] - truth[kVx]) * (seen[kVx] - truth[kVx]);
+    r2 += (seen[kYawRate] - truth[kYawRate]) * (seen[kYawRate] - truth[kYawRate]);
+    ++n;
+  }
+  void fill(EstimationMetrics& m) const noexcept {
+    if (n == 0) return;
+    m.position_rms_m = std::sqrt(pos2 / n);
+    m.cross_track_rms_m = std::sqrt(cross2 / n);
+    m.heading_rms_rad = std::sqrt(psi2 / n);
+    m.speed_rms_mps = std::sqrt(v2 / n);
+    m.yaw_rate_rms_rad_s = std::sqrt(r2 / n);
+  }
+};
+
 // A command this far below the reference's acceleration while a vehicle is constrained counts
 // as being held back by it [m/s^2].
 constexpr double kHeldBackAccelMarginMps2 = 0.1;
@@ -313,6 +452,9 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   detail::OdometryKalman estimator(spec.position_noise_std_m, spec.odometry_std_mps, dt);
+  const bool noisy = spec.position_noise_std_m > 0.0;
+  const bool use_ekf = noisy && spec.estimator == EstimatorKind::kEkf;
+  EkfStage ekf(params, spec);
   const int nveh = static_cast<int>(spec.vehicles.size());
   std::vector<mpc::OtherVehicle> others(nveh);
   std::vector<std::vector<Eigen::Vector2d>> predicted(nveh, std::vector<Eigen::Vector2d>(H + 1));
@@ -341,16 +483,28 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   // Once a vehicle has held us back, the reference is re-anchored to our position for the rest
   // of the run (issue 10 item 4); before that, the thesis' timing (k) is kept exactly.
   bool anchored = false;
+  EstimationErrors errors;
+  double period_start = 0.0;
+  // Every plant step: the safety monitor, and the EKF's odometry at its own rate.
+  const detail::PlantStepObserver observe = [&](double elapsed) {
+    if (use_ekf) ekf.afterPlantStep(period_start + elapsed, plant->state());
+    return monitor.observe(period_start + elapsed, plant->state());
+  };
   for (int k = 0; k < steps && !monitor.collided(); ++k, ++kr) {
     const double t = k * dt;
     const State z = plant->state();
     // What the controller sees.
     State z_meas = z;
-    if (spec.position_noise_std_m > 0.0) {
+    if (use_ekf) {
+      z_meas = ekf.atControlInstant(t, z, ref.z[std::min(kr, ref.size() - 1)][kPsi]);
+    } else if (noisy) {
       z_meas[kX] += spec.position_noise_std_m * noise(rng);
       z_meas[kY] += spec.position_noise_std_m * noise(rng);
+      if (spec.estimator == EstimatorKind::kOdometryKalman) {
+        estimator.update(z, z_meas, rng, noise);
+      }
     }
-    if (spec.odometry_kalman) estimator.update(z, z_meas, rng, noise);
+    if (noisy) errors.add(z_meas, z);
     triggerCutIns(traffic, t, z, body, ref.s_m[std::min(kr, ref.size() - 1)]);
     updateVehicles(spec, traffic, t, others, predicted);
     // Re-timing uses what the controller sees, not the truth.
@@ -387,8 +541,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     measureGap(z, others, cs, own_half_width, own_front_m, row);
     out.trace.push_back(row);
 
-    plant->advance(r.u, dt, max_lat, max_long,
-                   [&](double elapsed) { return monitor.observe(t + elapsed, plant->state()); });
+    period_start = t;
+    plant->advance(r.u, dt, max_lat, max_long, observe);
     u_prev = r.u;
   }
   if (monitor.collided()) out.end = RunEnd::kCollision;
@@ -400,6 +554,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   plant->rollExtremes(out.metrics);
   monitor.fill(out.metrics);
   out.metrics.emergency_braking_s = emergency_steps * dt;
+  if (noisy) errors.fill(out.metrics.estimation);
+  if (use_ekf) ekf.fill(out.metrics.estimation);
   out.metrics.sim_wall_time_s = wall;
   out.metrics.real_time_factor =
       wall > 0.0 ? static_cast<double>(out.trace.size()) * dt / wall : 0.0;

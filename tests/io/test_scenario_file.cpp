@@ -123,16 +123,22 @@ TEST(ShippedScenarios, ContentsMatchTheExperiments) {
               (std::map<double, int>{{1.0, 6}, {1.2, 6}, {1.3, 6}}));  // 3 weight sets x a_y on/off
   }
   {
-    // Table 6.3: sigma 0.1 ... 0.4, five seeds each, the controller seeing the noisy positions.
+    // Table 6.3: sigma 0.1 ... 0.4, five seeds each, the controller seeing the noisy positions
+    // (sigma 0.5 and the estimator variants are beyond the thesis).
     const auto f = loadScenarioFile(scenarioPath("noise"));
     std::set<std::pair<double, std::uint64_t>> combos;
-    int thesis_runs = 0;
+    int thesis_runs = 0, ekf_runs = 0;
     for (const auto& r : f.runs) {
-      if (r.spec.odometry_kalman) continue;
+      if (r.spec.estimator == sim::EstimatorKind::kEkf) ++ekf_runs;
+      if (r.spec.estimator != sim::EstimatorKind::kNone || r.spec.position_noise_std_m > 0.45) {
+        continue;
+      }
       ++thesis_runs;
       combos.insert({r.spec.position_noise_std_m, r.spec.seed});
     }
     EXPECT_EQ(thesis_runs, 20);
+    // sigma 0.1 ... 0.5, five seeds each, and sigma 0.5 with a GNSS heading
+    EXPECT_EQ(ekf_runs, 30);
     EXPECT_EQ(combos.size(), 20u);  // all distinct
     std::set<double> sigmas;
     for (const auto& c : combos) sigmas.insert(c.first);
@@ -224,6 +230,37 @@ TEST(BadScenario, UnknownTopLevelKey) {
 TEST(BadScenario, UnknownNestedKey) {
   expectRejected(edit("  length_m: 100\n", "  length_m: 100\n  lenght_m: 100\n"),
                  {"road.lenght_m"});
+}
+
+TEST(SensorsBlock, NoiseMeansTheEkfUnlessTheFileSaysOtherwise) {
+  TempDir dir;
+  const std::string noisy = std::string(kGood) + "noise: {position_std_m: 0.3}\n";
+  const auto f = loadScenarioFile(dir.write("ekf.yaml", noisy));
+  EXPECT_EQ(f.runs[0].spec.estimator, sim::EstimatorKind::kEkf);
+  const auto g = loadScenarioFile(dir.write(
+      "raw.yaml", std::string(kGood) + "noise: {position_std_m: 0.3, estimator: none}\n"));
+  EXPECT_EQ(g.runs[0].spec.estimator, sim::EstimatorKind::kNone);
+  const auto h = loadScenarioFile(
+      dir.write("kf.yaml", noisy + "sensors: {estimator: kalman, gyro_bias_rad_s: 0.01}\n"));
+  EXPECT_EQ(h.runs[0].spec.estimator, sim::EstimatorKind::kOdometryKalman);
+  EXPECT_DOUBLE_EQ(h.runs[0].spec.sensors.gyro_bias_rad_s, 0.01);
+  // The EKF's statistics reach summary.json.
+  const auto& r = f.runs[0];
+  const nlohmann::json j =
+      nlohmann::json::parse(summaryJson(r, sim::run(r.vehicle, r.trajectory, r.spec)));
+  EXPECT_EQ(j["parameters"]["estimator"], "ekf");
+  ASSERT_TRUE(j.contains("estimation")) << j.dump(1);
+  EXPECT_EQ(j["estimation"]["gnss_position"]["dim"], 2);
+  EXPECT_TRUE(j["estimation"].contains("position_rms_m"));
+  EXPECT_TRUE(j.contains("max_steer_rate_rad_s"));
+}
+
+TEST(BadScenario, SensorsAreCheckedAndTheEstimatorGivenOnce) {
+  expectRejected(std::string(kGood) + "sensors: {imu_rate_hz: 0}\n", {"sensors.imu_rate_hz"});
+  expectRejected(std::string(kGood) + "sensors: {estimator: ukf}\n", {"sensors.estimator"});
+  expectRejected(std::string(kGood) +
+                     "noise: {position_std_m: 0.3, estimator: none}\nsensors: {estimator: ekf}\n",
+                 {"sensors.estimator", "twice"});
 }
 
 TEST(BadScenario, UnknownKeyInAVehicle) {

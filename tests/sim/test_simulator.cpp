@@ -611,6 +611,7 @@ TEST(ClosedLoopBicycle, NoiseOfTenCentimetresStaysOnTheLane) {
   RunSpec spec = bicycleSpec(20.0);
   spec.name = "noise";
   spec.position_noise_std_m = 0.1;
+  spec.estimator = EstimatorKind::kNone;  // the thesis: the controller sees the noisy positions
   spec.seed = 1;
   const auto ref =
       makeReference(straightRoad(400.0), reference::SpeedProfile::constant(10.0), spec);
@@ -623,6 +624,36 @@ TEST(ClosedLoopBicycle, NoiseOfTenCentimetresStaysOnTheLane) {
   EXPECT_LT(r.metrics.all.lateral_mean_m, follow_the_noise);
   EXPECT_GT(r.metrics.all.lateral_max_m, 0.0);  // the noise does reach the controller
   EXPECT_EQ(r.metrics.qp_failures, 0);
+}
+
+TEST(ClosedLoopBicycle, TheEkfGivesTheControllerABetterStateThanTheRawPositions) {
+  // The same seed, sigma = 0.5 m: the raw positions are off by sigma sqrt(2) = 0.71 m RMS; the
+  // EKF, which fuses them with odometry and a biased gyro, must be closer to the truth, and the
+  // truck closer to its lane.
+  RunSpec spec = bicycleSpec(30.0);
+  spec.name = "noise_ekf";
+  spec.position_noise_std_m = 0.5;
+  spec.seed = 3;
+  const auto ref =
+      makeReference(straightRoad(400.0), reference::SpeedProfile::constant(10.0), spec);
+  spec.estimator = EstimatorKind::kNone;
+  const RunResult raw = runLoop(ref, spec);
+  spec.estimator = EstimatorKind::kEkf;
+  const RunResult ekf = runLoop(ref, spec);
+  const auto& er = raw.metrics.estimation;
+  const auto& ee = ekf.metrics.estimation;
+  // Raw: the noise itself (the RMS of 600 samples of a 2-D Gaussian is sigma sqrt(2) within a
+  // few per cent); heading and speeds are the truth.
+  EXPECT_NEAR(er.position_rms_m, 0.5 * std::sqrt(2.0), 0.1);
+  EXPECT_EQ(er.heading_rms_rad, 0.0);
+  EXPECT_EQ(er.gnss_position.dim, 0);  // no EKF, no innovations
+  EXPECT_LT(ee.position_rms_m, 0.5 * er.position_rms_m);
+  EXPECT_GT(ee.heading_rms_rad, 0.0);  // estimated, not copied from the truth
+  EXPECT_LT(ekf.metrics.all.lateral_mean_m, raw.metrics.all.lateral_mean_m);
+  // 10 Hz over 30 s: 300 fixes, the first of which starts the filter.
+  EXPECT_EQ(ee.gnss_position.accepted + ee.gnss_position.rejected, 299);
+  EXPECT_TRUE(std::isfinite(ee.gnss_position.nisMean()));
+  EXPECT_EQ(ekf.metrics.qp_failures, 0);
 }
 
 TEST(ClosedLoopFourWheel, StraightRoadIsTrackedExactly) {

@@ -20,6 +20,7 @@
 #include "truckmpc/mpc/mpc_controller.hpp"
 #include "truckmpc/reference/path.hpp"
 #include "truckmpc/reference/trajectory.hpp"
+#include "truckmpc/sim/estimator.hpp"
 #include "truckmpc/vehicle/bicycle_model.hpp"
 #include "truckmpc/vehicle/vehicle_params.hpp"
 
@@ -158,6 +159,21 @@ enum class PredictionTyres {
 };
 const char* toString(PredictionTyres t) noexcept;
 
+/// The estimator between the noisy sensors and the controller (RunSpec::estimator).
+enum class EstimatorKind {
+  /// The thesis (section 6.2): the controller sees the noisy X, Y, and the true psi, v_x, v_y, r.
+  kNone,
+  /// A scalar Kalman filter per axis that dead-reckons X, Y from odometry (the true v_x, v_y
+  /// with white noise of odometry_std_mps, and the true heading) and corrects with the noisy
+  /// positions; psi, v_x, v_y, r stay the true ones (scenario name "kalman", also
+  /// "odometry_kalman").
+  kOdometryKalman,
+  /// The EKF of truckmpc/sim/estimator.hpp: GNSS at its own rate, wheel speed and a biased gyro
+  /// (RunSpec::sensors); the controller sees its X, Y, psi, v_x, v_y, r. The default.
+  kEkf,
+};
+const char* toString(EstimatorKind e) noexcept;
+
 /// Everything that defines one closed-loop run.
 struct RunSpec {
   std::string name = "run";
@@ -176,15 +192,16 @@ struct RunSpec {
   PredictionTyres prediction_tyres = PredictionTyres::kMatched;
   /// Optional steering actuator limited to this rate [rad/s]; 0 = ideal (delta applied directly).
   double steering_actuator_rate_rad_s = 0.0;
-  /// White Gaussian noise on the X and Y the controller sees [m]; 0 = exact state.
+  /// White Gaussian noise of the measured X and Y (the GNSS position) [m]; 0 = the controller
+  /// sees the exact state (no sensors, no estimator).
   double position_noise_std_m = 0.0;
   std::uint64_t seed = 1;  ///< seed of the noise
-  /// Position estimator between the noisy positions and the controller: none (the thesis: the
-  /// controller sees the noisy X, Y), or a Kalman filter that dead-reckons X, Y from odometry
-  /// (v_x, v_y with white noise of odometry_std_mps, and the heading) and corrects with the
-  /// noisy positions.
-  bool odometry_kalman = false;
-  double odometry_std_mps = 0.05;  ///< odometry speed noise per axis [m/s]
+  /// What stands between the sensors and the controller when position_noise_std_m > 0
+  /// (docs/estimator.md); the EKF by default.
+  EstimatorKind estimator = EstimatorKind::kEkf;
+  /// The sensors of the EKF (its GNSS position noise is position_noise_std_m).
+  SensorSpec sensors;
+  double odometry_std_mps = 0.05;  ///< kOdometryKalman: odometry speed noise per axis [m/s]
   /// Start this far to the left of the path (negative: right), perpendicular to it [m].
   double initial_lateral_offset_m = 0.0;
   /// Other vehicles: the controller predicts them at constant velocity, or (true) is told their
@@ -251,6 +268,24 @@ struct ErrorMetrics {
   int samples = 0;
 };
 
+/// How good the state the controller saw was, against the plant's truth at every control
+/// instant (NaN without noise), and the EKF's innovations (empty for the other estimators).
+struct EstimationMetrics {
+  double position_rms_m = NAN;            ///< |(X, Y) seen - true| [m]
+  double cross_track_rms_m = NAN;         ///< its component across the true heading [m]
+  double heading_rms_rad = NAN;           ///< psi seen - true, wrapped [rad]
+  double speed_rms_mps = NAN;             ///< v_x seen - true [m/s]
+  double yaw_rate_rms_rad_s = NAN;        ///< r seen - true [rad/s]
+  InnovationStats gnss_position;          ///< EKF: the position updates
+  InnovationStats gnss_heading;           ///< EKF: the heading updates (dim 1)
+  int odometry_skipped = 0;               ///< EKF: non-finite odometry values replaced [-]
+  double gyro_bias_true_rad_s = NAN;      ///< EKF: the simulated bias at the end [rad/s]
+  double gyro_bias_estimate_rad_s = NAN;  ///< EKF: its estimate at the end [rad/s]
+  double gyro_bias_std_rad_s = NAN;       ///< EKF: the estimate's standard deviation [rad/s]
+  double wheel_gain_true = NAN;           ///< EKF: 1 / (1 + scale error) [-]
+  double wheel_gain_estimate = NAN;       ///< EKF: its estimate at the end [-]
+};
+
 /// The metrics of one run (summary.json).
 struct RunMetrics {
   ErrorMetrics all;
@@ -259,6 +294,9 @@ struct RunMetrics {
   double max_lateral_accel_mps2 = 0.0;   ///< plant truth, over every plant step
   double max_abs_long_accel_mps2 = 0.0;  ///< plant truth, over every plant step
   double max_jerk_mps3 = 0.0;            ///< of the plant's longitudinal acceleration at T_s
+  /// Largest |delta_k - delta_{k-1}| / T_s of the steering command [rad/s].
+  double max_steer_rate_rad_s = 0.0;
+  EstimationMetrics estimation;  ///< the state the controller saw against the truth
   /// Largest |LTR| of either axle over every plant step (four-wheel plant with load transfer;
   /// 0 otherwise); 1 = a wheel lifted [-].
   double max_load_transfer_ratio = 0.0;

@@ -1,8 +1,8 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 #pragma once
 
-// The position estimator of a run (RunSpec::odometry_kalman): a scalar Kalman filter per axis
-// that dead-reckons X, Y from odometry and corrects with the noisy positions.
+// The odometry Kalman filter of a run (EstimatorKind::kOdometryKalman): a scalar Kalman filter
+// per axis that dead-reckons X, Y from odometry and corrects with the noisy positions.
 
 #include <random>
 
