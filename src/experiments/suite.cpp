@@ -235,15 +235,20 @@ namespace {
 // Load and run every shipped scenario, every variant, every plant, with the overrides (the
 // realistic truck, or none: the thesis truck); the runs go to `out`. Plots are drawn for one
 // representative run of each family of the thesis truck (drawing all of them takes a minute).
-void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std::string& label,
-                bool plots, std::span<const char* const> names, std::vector<Done> SuiteData::*out,
-                SuiteData& d) {
+std::vector<ScenarioFile> loadShipped(const SuiteOptions& opt, const ScenarioOverrides& ov,
+                                      std::span<const char* const> names) {
   std::vector<ScenarioFile> files;
-  int total = 0;
   for (const char* name : names) {
     files.push_back(loadScenarioFile(opt.scenarios_dir + "/" + name + ".yaml", ov));
-    total += static_cast<int>(files.back().runs.size());
   }
+  return files;
+}
+
+void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
+                const std::string& label, bool plots, std::vector<Done> SuiteData::*out,
+                SuiteData& d) {
+  int total = 0;
+  for (const auto& file : files) total += static_cast<int>(file.runs.size());
   int count = 0;
   for (const auto& file : files) {
     for (const auto& run : file.runs) {
@@ -283,14 +288,18 @@ void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std:
 // realistic truck (roll, load transfer, Magic Formula tyres, steering actuator, AMT: no thesis
 // figures to compare with; reported on their own).
 void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
-  runShipped(opt, ScenarioOverrides{}, "", true, kScenarios, &SuiteData::done, d);
+  // Every stage's files are loaded before the first run: a bad file fails the suite at once.
   ScenarioOverrides ov;
   ov.vehicle_file = kRealisticTruck;
   ov.name_prefix = "realistic_truck/";
-  runShipped(opt, ov, "realistic ", false, kScenarios, &SuiteData::realistic, d);
   ScenarioOverrides traffic;
   traffic.name_prefix = "traffic/";
-  runShipped(opt, traffic, "traffic ", true, kTrafficScenarios, &SuiteData::traffic, d);
+  const auto thesis_files = loadShipped(opt, ScenarioOverrides{}, kScenarios);
+  const auto realistic_files = loadShipped(opt, ov, kScenarios);
+  const auto traffic_files = loadShipped(opt, traffic, kTrafficScenarios);
+  runShipped(opt, thesis_files, "", true, &SuiteData::done, d);
+  runShipped(opt, realistic_files, "realistic ", false, &SuiteData::realistic, d);
+  runShipped(opt, traffic_files, "traffic ", true, &SuiteData::traffic, d);
 }
 
 // Randomized traffic (issue 10 item 6): a short Monte Carlo batch of the shipped randomized file
@@ -601,10 +610,11 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
             targetAtMost(w + "lateral mean <= 0.05 m (worst seed)", dyw, 0.05, fmt(dyw, 4) + " m"));
         targets.push_back(
             targetAtMost(w + "lateral max <= 0.20 m", dymax, 0.20, fmt(dymax) + " m"));
+        targets.push_back(targetAtMost(w + "max lateral acceleration <= 2 m/s² at every plant step",
+                                       ay, 2.0, fmt(ay, 2) + " m/s²"));
         targets.push_back(
-            targetAtMost(w + "|a_y| <= 2 m/s² at every plant step", ay, 2.0, fmt(ay, 2) + " m/s²"));
-        targets.push_back(
-            targetAtMost(w + "|a_x| <= 2 m/s² at every plant step", ax, 2.0, fmt(ax, 2) + " m/s²"));
+            targetAtMost(w + "max longitudinal acceleration <= 2 m/s² at every plant step", ax, 2.0,
+                         fmt(ax, 2) + " m/s²"));
       }
     }
   }

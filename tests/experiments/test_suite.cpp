@@ -162,6 +162,37 @@ void expectTrafficTargetsFromTheRunSummaries() {
   EXPECT_EQ((*tc)["value"].get<double>(), collisions);
 }
 
+// Issue 13: the sigma = 0.5 m estimator targets are the worst of the five EKF runs' summaries
+// (the lateral mean of the worst seed, the largest maximum and plant-step |a_y|, |a_x|).
+void expectNoiseTargetsFromTheRunSummaries() {
+  const Json& r = suiteOutput().results;
+  double mean = 0.0, max = 0.0, ay = 0.0, ax = 0.0;
+  int runs = 0;
+  for (const auto& e : r["experiments"]) {
+    if (!thesisTruckRun(e) || e["scenario"] != "noise" || e["plant"] != "four_wheel" ||
+        e["variant"].get<std::string>().rfind("ekf_sigma_0.5_seed_", 0) != 0)
+      continue;
+    ++runs;
+    EXPECT_EQ(e["parameters"]["estimator"], "ekf");
+    EXPECT_TRUE(e["estimation"]["gnss_position"]["nis_mean"].is_number());
+    mean = std::max(mean, e["lateral_error_mean_m"].get<double>());
+    max = std::max(max, e["lateral_error_max_m"].get<double>());
+    ay = std::max(ay, e["max_lateral_accel_mps2"].get<double>());
+    ax = std::max(ax, e["max_abs_long_accel_mps2"].get<double>());
+  }
+  EXPECT_EQ(runs, 5);
+  const std::string w = "noise σ = 0.5 m, EKF (five seeds): ";
+  const std::pair<const char*, double> expected[] = {{"lateral mean", mean},
+                                                     {"lateral max", max},
+                                                     {"max lateral acceleration", ay},
+                                                     {"max longitudinal acceleration", ax}};
+  for (const auto& [what, value] : expected) {
+    const Json* t = findTarget(r["targets"], w + what);
+    ASSERT_NE(t, nullptr) << what;
+    EXPECT_EQ((*t)["value"].get<double>(), value) << what;
+  }
+}
+
 TEST(SuiteTargets, HoldIsTheValueAgainstTheLimitAndTheValuesAreTheRunsTruth) {
   {
     SCOPED_TRACE("holds = value against limit");
@@ -178,6 +209,10 @@ TEST(SuiteTargets, HoldIsTheValueAgainstTheLimitAndTheValuesAreTheRunsTruth) {
   {
     SCOPED_TRACE("traffic targets");
     expectTrafficTargetsFromTheRunSummaries();
+  }
+  {
+    SCOPED_TRACE("noise targets");
+    expectNoiseTargetsFromTheRunSummaries();
   }
 }
 

@@ -572,7 +572,8 @@ variants:
   EXPECT_NE(readFile(out_file).find("two/short/bicycle"), std::string::npos) << "lost on the kill";
 }
 
-// A copy of the shipped scenarios whose realistic-truck stage fails: the suite stops midway.
+// A copy of the shipped scenarios whose realistic-truck stage fails: the suite loads every
+// stage's files before its first run, so it stops at once, after creating its staging folder.
 std::string brokenSuiteScenarios(const TempDir& dir) {
   const std::string s = dir / "scenarios";
   fs::create_directories(s + "/vehicles");
