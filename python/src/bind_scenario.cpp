@@ -123,7 +123,20 @@ void bindSpec(py::module_& m) {
       .def_readwrite("steering_actuator_rate_rad_s", &sim::RunSpec::steering_actuator_rate_rad_s)
       .def_readwrite("position_noise_std_m", &sim::RunSpec::position_noise_std_m)
       .def_readwrite("seed", &sim::RunSpec::seed)
-      .def_readwrite("odometry_kalman", &sim::RunSpec::odometry_kalman)
+      .def_property(
+          "estimator", [](const sim::RunSpec& s) { return sim::toString(s.estimator); },
+          [](sim::RunSpec& s, const std::string& e) {
+            if (e == "ekf") {
+              s.estimator = sim::EstimatorKind::kEkf;
+            } else if (e == "kalman" || e == "odometry_kalman") {
+              s.estimator = sim::EstimatorKind::kOdometryKalman;
+            } else if (e == "none") {
+              s.estimator = sim::EstimatorKind::kNone;
+            } else {
+              throw py::value_error("RunSpec.estimator: '" + e +
+                                    "' is not one of ekf, kalman, none");
+            }
+          })
       .def_readwrite("odometry_std_mps", &sim::RunSpec::odometry_std_mps)
       .def_readwrite("initial_lateral_offset_m", &sim::RunSpec::initial_lateral_offset_m)
       .def_readwrite("vehicles_prediction_scripted", &sim::RunSpec::vehicles_prediction_scripted)
