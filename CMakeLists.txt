@@ -31,6 +31,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # XML of the OpenDRIVE reader (Debian: libpugixml-dev).
 find_package(pugixml REQUIRED)
+# The results database of sweeps, Monte Carlo batches and the suite (Debian: libsqlite3-dev).
+find_package(SQLite3 REQUIRED)
 
 set(TRUCKMPC_WARNINGS -Wall -Wextra -Wpedantic)
 if(TRUCKMPC_SANITIZE)
@@ -92,6 +94,20 @@ foreach(module ${TRUCKMPC_MODULES})
   list(APPEND TRUCKMPC_MODULE_TARGETS ${t})
 endforeach()
 target_link_libraries(truckmpc_reference PRIVATE pugixml::pugixml)
+target_link_libraries(truckmpc_io PRIVATE SQLite::SQLite3)
+# The software version stored with every run of the results database (and part of a run's key):
+# the project version and, in a git checkout, the commit at configure time.
+set(TRUCKMPC_VERSION_STRING ${PROJECT_VERSION})
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE TRUCKMPC_GIT_COMMIT
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE TRUCKMPC_GIT_RC)
+  if(TRUCKMPC_GIT_RC EQUAL 0 AND TRUCKMPC_GIT_COMMIT)
+    string(APPEND TRUCKMPC_VERSION_STRING "+g${TRUCKMPC_GIT_COMMIT}")
+  endif()
+endif()
+target_compile_definitions(truckmpc_io PRIVATE TRUCKMPC_VERSION="${TRUCKMPC_VERSION_STRING}")
 # The QP solver reads neither errno nor the floating-point exception flags: without them, sqrt
 # and the branch-free selects of its scans vectorise (results are unchanged: no reassociation).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -34,6 +34,11 @@ if(TARGET test_io OR TARGET test_sim OR TARGET test_experiments)
   endforeach()
 endif()
 
+# The results-database tests read the file back with SQLite itself.
+if(TARGET test_io)
+  target_link_libraries(test_io PRIVATE SQLite::SQLite3)
+endif()
+
 # A downstream project finds the installed package and links it (with the sanitizer runtime when
 # the package was built with it).
 string(REPLACE ";" " " TRUCKMPC_CONSUMER_FLAGS "${TRUCKMPC_SANITIZE_FLAGS}")
@@ -58,3 +63,11 @@ add_test(NAME montecarlo_smoke
           -DREQUIRE_NO_COLLISION=${TRUCKMPC_MONTECARLO_REQUIRE_NO_COLLISION}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/montecarlo_smoke.cmake)
 set_tests_properties(montecarlo_smoke PROPERTIES TIMEOUT 600)
+
+# Sweeps on a Dask LocalCluster (two workers) against the local thread pool, a worker killed
+# mid-sweep, an interrupted sweep resumed (docs/sweeps.md); Debian's python3-distributed and
+# python3-pytest belong to /usr/bin/python3.
+add_test(NAME sweep_dask
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py)
+set_tests_properties(sweep_dask PROPERTIES TIMEOUT 300
+  ENVIRONMENT "TRUCKMPC_CLI=$<TARGET_FILE:truckmpc_app>")

@@ -1,6 +1,4 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -9,7 +7,10 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "truckmpc/experiments/montecarlo.hpp"
+#include "truckmpc/experiments/records.hpp"
+#include "truckmpc/io/results_db.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 
 namespace truckmpc::app {
@@ -45,20 +46,6 @@ io::ScenarioRun loadBase(const MonteCarloArgs& a) {
   return std::move(file.runs.front());
 }
 
-// One line on stderr, rewritten in place: runs done/N, rate, time left.
-void progressLine(std::uint64_t done, std::uint64_t total, double elapsed_s) {
-  constexpr int kWidth = 30;
-  const int filled = static_cast<int>(kWidth * done / total);
-  std::string bar(filled, '#');
-  bar += std::string(kWidth - filled, '.');
-  const double rate = elapsed_s > 0.0 ? done / elapsed_s : 0.0;
-  const double eta = rate > 0.0 ? (total - done) / rate : 0.0;
-  std::fprintf(stderr, "\rmontecarlo [%s] %llu/%llu runs  %.2f runs/s  ETA %.0f s ", bar.c_str(),
-               static_cast<unsigned long long>(done), static_cast<unsigned long long>(total), rate,
-               eta);
-  std::fflush(stderr);
-}
-
 int runMonteCarloCommand(const MonteCarloArgs& a) {
   const io::ScenarioRun base = loadBase(a);
   experiments::MonteCarloOptions o;
@@ -74,27 +61,35 @@ int runMonteCarloCommand(const MonteCarloArgs& a) {
   }
   // Before the first simulation: an unwritable folder is bad input, not a lost batch.
   prepareOutDir(a.out, "--out");
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&t0]() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  const bool bar = !a.quiet && ::isatty(STDERR_FILENO);
-  if (bar) o.progress = [&](std::uint64_t d, std::uint64_t n) { progressLine(d, n, elapsed()); };
+  const std::string sha = io::fileSha256(a.scenario);
+  io::ResultsDb db(a.out + "/results.sqlite");
   std::vector<experiments::MonteCarloRow> rows;
-  try {
-    rows = experiments::runMonteCarlo(base, o);
-  } catch (const std::invalid_argument& e) {
-    if (bar) std::fputc('\n', stderr);
-    throw std::invalid_argument(a.scenario + ": " + e.what());
+  double wall = 0.0;
+  {
+    ProgressBar bar("montecarlo", o.only_index >= 0 ? 1 : o.runs, a.quiet);
+    o.progress = [&bar](std::uint64_t d, std::uint64_t) { bar.update(d); };
+    try {
+      rows = experiments::runMonteCarlo(base, o);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(a.scenario + ": " + e.what());
+    }
+    wall = bar.elapsedS();
   }
-  const double wall = elapsed();
-  if (bar) std::fputc('\n', stderr);
   experiments::writeMonteCarloOutputs(a.out, base, o, rows, wall);
+  // One row per run in DIR/results.sqlite; a run already stored (same inputs) is kept as it is.
+  for (const auto& row : rows) {
+    const io::RunRecord r = experiments::monteCarloRecord(base, a.scenario, sha, o.seed, row);
+    if (db.has(r.run_key)) {
+      db.addMember(r.batch, r.run_index, r.run_key);
+    } else {
+      db.insert(r);
+    }
+  }
   const int collided = experiments::runsWithCollision(rows);
   if (!a.quiet) {
     std::printf(
         "montecarlo %s/%s: %zu runs in %.1f s (%.2f runs/s, %d jobs), %d with a collision "
-        "-> %s/{runs.csv,summary.json,timing.json}\n",
+        "-> %s/{runs.csv,summary.json,timing.json,results.sqlite}\n",
         base.scenario.c_str(), sim::toString(base.spec.plant), rows.size(), wall,
         wall > 0.0 ? rows.size() / wall : 0.0, o.jobs, collided, a.out.c_str());
   }
@@ -126,7 +121,7 @@ Command addMonteCarloCommand(CLI::App& app) {
   sub->add_option("--plant", a->plant, "plant: four_wheel or bicycle (default: the file's first)")
       ->check(CLI::IsMember({"four_wheel", "four-wheel", "bicycle"}));
   sub->add_option("--out", a->out,
-                  "output folder (runs.csv, summary.json, timing.json, timing.csv)")
+                  "output folder (runs.csv, summary.json, timing.json, timing.csv, results.sqlite)")
       ->required();
   sub->add_flag("--quiet", a->quiet, "no progress bar and no summary line");
   return {sub, [a]() { return runMonteCarloCommand(*a); }};

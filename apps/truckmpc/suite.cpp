@@ -1,12 +1,17 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <regex>
 #include <string>
 
 #include "commands.hpp"
 #include "plot.hpp"
+#include "progress.hpp"
 #include "truckmpc/common/data_path.hpp"
+#include "truckmpc/experiments/records.hpp"
 #include "truckmpc/experiments/suite.hpp"
 
 namespace truckmpc::app {
@@ -17,6 +22,39 @@ struct SuiteArgs {
   std::string scenarios;
   double max_qp_failure_rate = 0.05;
   bool no_plots = false;
+  bool quiet = false;
+};
+
+// The suite's progress lines ("[realistic 3/41] name ...") as a bar per phase on a terminal;
+// the lines themselves otherwise (a log), nothing with --quiet.
+class SuiteProgress {
+ public:
+  explicit SuiteProgress(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {}
+  void operator()(const std::string& line) {
+    if (quiet_) return;
+    if (!tty_) {
+      std::cerr << line << std::endl;
+      return;
+    }
+    static const std::regex kCount(R"(^\[([a-z ]*?) ?(\d+)/(\d+)\])");
+    std::smatch m;
+    if (!std::regex_search(line, m, kCount)) {
+      std::cerr << "\r\033[K" << line << std::endl;
+      return;
+    }
+    const std::string phase = m[1].str().empty() ? "thesis" : m[1].str();
+    if (!bar_ || phase != phase_) {
+      bar_.reset();
+      phase_ = phase;
+      bar_ = std::make_unique<ProgressBar>("suite " + phase, std::stoull(m[3].str()), false);
+    }
+    bar_->update(std::stoull(m[2].str()));
+  }
+
+ private:
+  bool quiet_, tty_;
+  std::string phase_;
+  std::unique_ptr<ProgressBar> bar_;
 };
 
 int runSuiteCommand(const SuiteArgs& a) {
@@ -24,11 +62,17 @@ int runSuiteCommand(const SuiteArgs& a) {
   o.scenarios_dir = a.scenarios.empty() ? dataPath("scenarios") : a.scenarios;
   o.out_dir = a.out;
   o.max_qp_failure_rate = a.max_qp_failure_rate;
-  o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  auto progress = std::make_shared<SuiteProgress>(a.quiet);
+  o.progress = [progress](const std::string& line) { (*progress)(line); };
   const experiments::SuiteResult r = experiments::runSuite(o);
-  std::cout << "wrote " << a.out << "/results.json, timing.json and report.md" << std::endl;
+  o.progress = nullptr;
+  progress.reset();  // ends the bar's line
+  const long long stored = experiments::storeSuiteRuns(a.out, o.scenarios_dir);
+  std::cout << "wrote " << a.out << "/results.json, timing.json and report.md; " << stored
+            << " runs in " << a.out << "/results.sqlite" << std::endl;
   if (!a.no_plots && !r.plot_dirs.empty()) {
-    std::cerr << "drawing the plots of " << r.plot_dirs.size() << " runs ..." << std::endl;
+    if (!a.quiet)
+      std::cerr << "drawing the plots of " << r.plot_dirs.size() << " runs ..." << std::endl;
     std::string why;
     if (!plotRuns(r.plot_dirs, why)) std::cerr << "plots skipped: " << why << std::endl;
   }
@@ -67,6 +111,7 @@ Command addSuiteCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_flag("--no-plots", a->no_plots, "do not draw the per-run plots");
+  sub->add_flag("--quiet", a->quiet, "no progress (bar or lines) on stderr");
   return {sub, [a]() { return runSuiteCommand(*a); }};
 }
 

@@ -574,8 +574,81 @@ static void checkName(const std::string& file, const std::string& field, const s
 
 namespace {
 
+// `node` with every override of `sets` applied (dotted keys; an index selects a list entry).
+YAML::Node applySets(const YAML::Node& node,
+                     const std::vector<std::pair<std::string, std::string>>& sets,
+                     const std::string& file) {
+  if (sets.empty()) return node;
+  YAML::Node root = YAML::Clone(node);
+  for (const auto& [key, text] : sets) {
+    auto bad = [&, k = key](const std::string& what) {
+      return std::invalid_argument(file + ": field '" + truckmpc::detail::quoteForMessage(k) +
+                                   "' cannot be set: " + what);
+    };
+    std::vector<std::string> parts;
+    std::string part;
+    for (char c : key + ".") {
+      if (c != '.') {
+        part += c;
+        continue;
+      }
+      if (part.empty()) throw bad("an empty name between dots");
+      parts.push_back(part);
+      part.clear();
+    }
+    if (parts.front() == "variants" || parts.front() == "name") {
+      throw bad("'" + parts.front() + "' is not a parameter");
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      throw bad("the value '" + truckmpc::detail::quoteForMessage(text) + "' is not YAML (" +
+                e.msg + ")");
+    }
+    // Walk with a stack of nodes: yaml-cpp's operator[] on a copy refers to the same tree.
+    std::vector<YAML::Node> chain = {root};
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node cur = chain.back();
+      const std::string& p = parts[i];
+      if (cur.IsSequence()) {
+        const bool digits =
+            std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
+        if (!digits || p.size() > 6 || std::stoul(p) >= cur.size()) {
+          throw bad("'" + p + "' is not an index of the list (size " + std::to_string(cur.size()) +
+                    ")");
+        }
+        chain.push_back(cur[std::stoul(p)]);
+      } else if (cur.IsMap() || cur.IsNull() || !cur.IsDefined()) {
+        if (!cur[p]) cur[p] = YAML::Node(YAML::NodeType::Map);
+        chain.push_back(cur[p]);
+      } else {
+        throw bad("'" + p + "' is inside a value that is not a mapping");
+      }
+    }
+    YAML::Node last = chain.back();
+    const std::string& leaf = parts.back();
+    if (last.IsSequence()) {
+      const bool digits =
+          std::all_of(leaf.begin(), leaf.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (!digits || leaf.size() > 6 || std::stoul(leaf) >= last.size()) {
+        throw bad("'" + leaf + "' is not an index of the list (size " +
+                  std::to_string(last.size()) + ")");
+      }
+      last[std::stoul(leaf)] = value;
+    } else if (last.IsMap() || last.IsNull()) {
+      last[leaf] = value;
+    } else {
+      throw bad("its parent is not a mapping");
+    }
+  }
+  return root;
+}
+
 ScenarioFile loadScenario(const std::string& path, const ScenarioOverrides& ov) {
-  const YAML::Node node = truckmpc::detail::loadYamlFile(path);
+  const YAML::Node file_node = truckmpc::detail::loadYamlFile(path);
+  // Without variants the overrides apply to the file; with them, to each merged variant.
+  const YAML::Node node = file_node["variants"] ? file_node : applySets(file_node, ov.set, path);
   ScenarioFile out;
   out.path = path;
   {
@@ -617,6 +690,7 @@ ScenarioFile loadScenario(const std::string& path, const ScenarioOverrides& ov) 
     v.remove("name");
     YAML::Node merged = merge(node, v);
     merged.remove("variants");
+    merged = applySets(merged, ov.set, path);
     try {
       auto runs = resolve(merged, path, out.name, vname, ov);
       for (auto& r : runs) out.runs.push_back(std::move(r));

@@ -10,6 +10,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "truckmpc/io/traffic_randomization.hpp"
@@ -57,6 +58,11 @@ struct ScenarioOverrides {
   std::string vehicle_file;
   /// Put before every run's name (spec.name), e.g. "realistic/" [-].
   std::string name_prefix;
+  /// Values set on top of the file and of its variant (a sweep's parameters), each a dotted key
+  /// and a YAML value: {"controller.horizon", "20"}. A key through a list takes an index
+  /// ("vehicles.0.speed_mps"). The result is read and checked like the file itself, so an unknown
+  /// key or a bad value throws naming the field.
+  std::vector<std::pair<std::string, std::string>> set;
 };
 
 /// Loads, validates and resolves a scenario file (builds every trajectory).

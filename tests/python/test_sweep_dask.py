@@ -1,0 +1,119 @@
+# Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+"""`truckmpc sweep` on a Dask LocalCluster against the local thread pool, a worker killed
+mid-sweep, and an interrupted local sweep resumed (docs/sweeps.md).
+
+Run by ctest (sweep_dask): /usr/bin/python3 -m pytest tests/python/test_sweep_dask.py, with
+TRUCKMPC_CLI naming the built executable.
+"""
+import os
+import signal
+import sqlite3
+import subprocess
+import time
+
+import pytest
+from distributed import Client, LocalCluster
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SWEEP = os.path.join(HERE, "..", "data", "sweeps", "small_sweep.yaml")
+RUNS = 24  # 3 x 2 x 4
+CLI = os.environ.get("TRUCKMPC_CLI", os.path.join(HERE, "..", "..", "build", "truckmpc"))
+
+
+def rows(db):
+    """Every stored run: (run_index, run_key, params_json, summary_json, metrics)."""
+    con = sqlite3.connect(db)
+    out = []
+    for rid, idx, key, params, summary in con.execute(
+            "SELECT r.id, b.run_index, r.run_key, r.params_json, r.summary_json "
+            "FROM batch_members b JOIN runs r ON r.id = b.run_id ORDER BY b.run_index"):
+        metrics = con.execute("SELECT name, value FROM metrics WHERE run_id = ? ORDER BY name",
+                              (rid,)).fetchall()
+        out.append((idx, key, params, summary, metrics))
+    n_runs = con.execute("SELECT count(*) FROM runs").fetchone()[0]
+    con.close()
+    return out, n_runs
+
+
+def sweep(out, *extra, check=True):
+    return subprocess.run([CLI, "sweep", SWEEP, "--out", str(out), "--no-plots", *extra],
+                          capture_output=True, text=True, check=check)
+
+
+@pytest.fixture(scope="module")
+def local_rows(tmp_path_factory):
+    out = tmp_path_factory.mktemp("local")
+    sweep(out, "--jobs", "2")
+    got, n = rows(out / "results.sqlite")
+    assert n == RUNS and [r[0] for r in got] == list(range(RUNS))
+    return got
+
+
+@pytest.fixture
+def cluster():
+    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    yield c
+    c.close()
+
+
+def test_dask_results_equal_local_bit_for_bit(local_rows, cluster, tmp_path):
+    done = sweep(tmp_path, "--scheduler", cluster.scheduler_address)
+    assert "24 run now" in done.stdout, done.stdout + done.stderr
+    got, n = rows(tmp_path / "results.sqlite")
+    assert n == RUNS
+    # The summaries are the text the runs wrote (doubles in round-trip form) and the metrics the
+    # REAL columns: equal as text and as floats, so equal bit for bit.
+    assert got == local_rows
+
+
+def test_a_killed_worker_loses_no_run_and_repeats_none(local_rows, cluster, tmp_path):
+    proc = subprocess.Popen([CLI, "sweep", SWEEP, "--out", str(tmp_path), "--no-plots",
+                             "--scheduler", cluster.scheduler_address],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    with Client(cluster.scheduler_address) as client:
+        # Wait until a worker is running a task of the sweep, then kill that worker's process.
+        victim = None
+        deadline = time.time() + 60
+        while victim is None and time.time() < deadline and proc.poll() is None:
+            for addr, tasks in client.processing().items():
+                if tasks:
+                    victim = addr
+                    break
+            time.sleep(0.02)
+        assert victim is not None, "no task ever ran"
+        pid = client.run(os.getpid, workers=[victim])[victim]
+        os.kill(pid, signal.SIGKILL)
+    out, err = proc.communicate(timeout=180)
+    assert proc.returncode == 0, out + err
+    got, n = rows(tmp_path / "results.sqlite")
+    assert n == RUNS  # the unique run_key would make a second insert fail the sweep
+    assert [r[0] for r in got] == list(range(RUNS))
+    assert got == local_rows
+
+
+def test_an_interrupted_sweep_resumes_without_loss_or_repeat(local_rows, tmp_path):
+    db = tmp_path / "results.sqlite"
+    proc = subprocess.Popen([CLI, "sweep", SWEEP, "--out", str(tmp_path), "--no-plots",
+                             "--jobs", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 60
+    stored = 0
+    while time.time() < deadline and proc.poll() is None:
+        if db.exists():
+            try:
+                stored = rows(db)[1]
+            except sqlite3.OperationalError:  # the schema is being created
+                stored = 0
+            if stored >= 3:
+                break
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    before, n_before = rows(db)
+    assert 3 <= n_before < RUNS, "the sweep was not interrupted mid-way"
+    done = sweep(tmp_path, "--jobs", "2")
+    assert f"{RUNS - n_before} run now, {n_before} already stored" in done.stdout, done.stdout
+    got, n = rows(db)
+    assert n == RUNS
+    assert got == local_rows
+    # A third run of the unchanged sweep runs nothing.
+    assert f"0 run now, {RUNS} already stored" in sweep(tmp_path).stdout
