@@ -113,11 +113,11 @@ int runSweepCommand(const SweepArgs& a) {
   }
   const int jobs =
       a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  ProgressBar bar("sweep " + sweep.name, todo.size(), a.quiet);
+  auto bar = std::make_unique<ProgressBar>("sweep " + sweep.name, todo.size(), a.quiet);
   std::uint64_t done = 0;
   auto store = [&](const io::RunRecord& r) {
     db.insert(r);
-    bar.update(++done);
+    bar->update(++done);
   };
   if (!todo.empty()) {
     if (a.scheduler.empty()) {
@@ -126,7 +126,8 @@ int runSweepCommand(const SweepArgs& a) {
       runOnDask(a, sweep, todo, store);
     }
   }
-  const double wall = bar.elapsedS();
+  const double wall = bar->elapsedS();
+  bar.reset();  // ends its line before anything else is printed
   if (done != todo.size()) {
     throw std::runtime_error(std::to_string(todo.size() - done) + " of " +
                              std::to_string(todo.size()) + " runs did not complete");

@@ -299,6 +299,13 @@ ResultsDb::ResultsDb(const std::string& path, bool read_only) : impl_(std::make_
         " is not allowed; allowed: " + std::to_string(kResultsSchemaVersion) +
         " (PRAGMA user_version; docs/sweeps.md)");
   }
+  // Write-ahead log: a commit is one append, not a journal copy and three fsyncs; a committed run
+  // survives the process being killed (synchronous NORMAL risks the last commits only on a power
+  // loss).
+  if (!read_only) {
+    impl_->exec("PRAGMA journal_mode = WAL");
+    impl_->exec("PRAGMA synchronous = NORMAL");
+  }
 }
 
 ResultsDb::~ResultsDb() = default;

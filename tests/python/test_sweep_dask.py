@@ -117,3 +117,29 @@ def test_an_interrupted_sweep_resumes_without_loss_or_repeat(local_rows, tmp_pat
     assert got == local_rows
     # A third run of the unchanged sweep runs nothing.
     assert f"0 run now, {RUNS} already stored" in sweep(tmp_path).stdout
+
+
+def test_progress_bar_on_a_terminal_only_and_quiet_is_silent(tmp_path):
+    import pty
+    master, slave = pty.openpty()
+    proc = subprocess.run([CLI, "sweep", SWEEP, "--out", str(tmp_path / "tty"), "--no-plots"],
+                          stdout=subprocess.PIPE, stderr=slave, check=True)
+    os.close(slave)
+    bar = b""
+    try:
+        while True:
+            chunk = os.read(master, 4096)
+            if not chunk:
+                break
+            bar += chunk
+    except OSError:  # the terminal's other end is closed
+        pass
+    os.close(master)
+    text = bar.decode()
+    assert f"{RUNS}/{RUNS} runs" in text and "runs/s" in text and "s left" in text, text
+    assert b"24 run now" in proc.stdout
+    # Not a terminal: no bar; --quiet: nothing at all.
+    plain = sweep(tmp_path / "plain")
+    assert plain.stderr == ""
+    quiet = sweep(tmp_path / "quiet", "--quiet")
+    assert quiet.stdout == "" and quiet.stderr == ""
