@@ -51,6 +51,14 @@ void runOnDask(const SweepArgs& a, const experiments::Sweep& sweep,
     for (auto i : todo) f << i << "\n";
     if (!f) throw std::runtime_error(pending + ": cannot be written");
   }
+  // The index file goes whatever happens (a refused record, a failed driver).
+  struct RemoveOnExit {
+    std::string path;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+    }
+  } remove_pending{pending};
   std::string why;
   const bool ok = runChildLines(
       {kPython, driver, "--scheduler", a.scheduler, "--truckmpc", selfExecutable(), "--sweep",
@@ -69,7 +77,6 @@ void runOnDask(const SweepArgs& a, const experiments::Sweep& sweep,
         store(r);
       },
       why);
-  fs::remove(pending);
   if (!ok) throw std::runtime_error("the Dask driver failed: " + why);
 }
 

@@ -403,8 +403,11 @@ ResultsTable ResultsDb::table(const std::string& where,
                                        "scenario", "variant", "plant", "seed"};
   for (const auto& k : keys) {
     if (fixed.count(k)) continue;  // e.g. a swept `seed`: the column seed holds it
-    sql += ", (SELECT coalesce(q.value, q.text) FROM params q WHERE q.run_id = r.id AND q.key = " +
-           quoteText(k) + ") AS " + quoteIdent(k);
+    // A number as a number, a JSON string as its text ('turn/bicycle'), a list as JSON.
+    sql +=
+        ", (SELECT coalesce(q.value, json_extract(q.text, '$')) FROM params q WHERE q.run_id "
+        "= r.id AND q.key = " +
+        quoteText(k) + ") AS " + quoteIdent(k);
   }
   for (const auto& m : mets) {
     sql += ", (SELECT q.value FROM metrics q WHERE q.run_id = r.id AND q.name = " + quoteText(m) +

@@ -41,7 +41,7 @@ RunRecord record(long long index, double q, double metric) {
   r.software_version = softwareVersion();
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", q);
-  r.params = {{"controller.q_diag.1", b}, {"plants", "[\"bicycle\"]"}};
+  r.params = {{"controller.q_diag.1", b}, {"plants", "[\"bicycle\"]"}, {"road", "\"turn\""}};
   r.run_key = runKey(r, "");
   std::snprintf(b, sizeof b, "%.17g", metric);
   r.summary_json = std::string("{\"run\":\"x\",\"seed\":3,\"lateral_error_max_m\":") + b +
@@ -111,6 +111,8 @@ TEST(ResultsDb, TheTableFiltersWithAnSqlCondition) {
   ASSERT_EQ(some.rows.size(), 2u);
   EXPECT_EQ(some.columns.back(), "lateral_error_max_m");
   EXPECT_EQ(some.rows[0].back(), "0.2");
+  // A text value is its text, a list its JSON (a string once showed with its JSON quotes).
+  EXPECT_EQ(db.table("road = 'turn' AND plants = '[\"bicycle\"]'", {}).rows.size(), 4u);
   EXPECT_THROW(db.table("no_such_column > 1", {}), std::invalid_argument);
   EXPECT_THROW(db.table("1); DROP TABLE runs; SELECT (1", {}), std::invalid_argument);
 }
