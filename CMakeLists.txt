@@ -56,12 +56,12 @@ if(TRUCKMPC_BUILD_FUZZ)
 endif()
 
 # One static library per module, so that a module's tests build without the layers above it.
-# Data flows one way: common <- vehicle <- reference; common <- qp; {vehicle, reference, qp} <- mpc
-# <- sim <- io. New files in src/<module>/ are picked up on reconfigure.
+# Data flows one way: common <- vehicle <- reference; common <- qp <- reference (the lane fit);
+# {vehicle, reference, qp} <- mpc <- sim <- io. New files in src/<module>/ are picked up on reconfigure.
 set(TRUCKMPC_MODULES common vehicle reference qp mpc sim io experiments)
 set(TRUCKMPC_DEPS_common "")
 set(TRUCKMPC_DEPS_vehicle common)
-set(TRUCKMPC_DEPS_reference vehicle)
+set(TRUCKMPC_DEPS_reference vehicle qp)
 set(TRUCKMPC_DEPS_qp common)
 set(TRUCKMPC_DEPS_mpc vehicle qp)
 set(TRUCKMPC_DEPS_sim mpc reference)

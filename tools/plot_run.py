@@ -111,8 +111,36 @@ def finish(fig, axes, run_dir, name, written, xlabel="time [s]"):
     written.append(name)
 
 
+def _load_columns(path):
+    """A small numeric CSV with a header as {column: array}, or None when absent or malformed."""
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if len(rows) < 3:
+        return None
+    try:
+        cols = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+    except ValueError:
+        print(f"plot_run.py: warning: {path} is malformed; not drawn", file=sys.stderr)
+        return None
+    return {name: cols[:, i] for i, name in enumerate(rows[0]) if i < cols.shape[1]}
+
+
+def load_map_lane(run_dir):
+    """Map roads: DIR/map_lane.csv (the map's lane centre) and DIR/map_lane_edges.csv (its
+    edges, where the map has them)."""
+    lane = _load_columns(os.path.join(run_dir, "map_lane.csv"))
+    if lane is not None:
+        edges = _load_columns(os.path.join(run_dir, "map_lane_edges.csv"))
+        if edges is not None:
+            lane.update(edges)
+    return lane
+
+
 def plot_path(d, title, run_dir, written):
     x, y, xr, yr = d["X_m"], d["Y_m"], d["X_ref_m"], d["Y_ref_m"]
+    lane = load_map_lane(run_dir)
     sx, sy = _span(x, xr), _span(y, yr)
     flat = max(sx, sy) > 5 * max(min(sx, sy), 1e-9)  # equal aspect hides detail:
     # then add a second, stretched panel (a 3.5 m lane change over 200 m is flat)
@@ -121,6 +149,12 @@ def plot_path(d, title, run_dir, written):
     axes = axes[:, 0]
     fig.suptitle(f"Path vs reference: {title}")
     for ax in axes:
+        if lane is not None:
+            ax.plot(lane["x_m"], lane["y_m"], color="0.55", lw=0.9, label="map lane centre")
+            if "left_x_m" in lane:
+                for side in ("left", "right"):
+                    ax.plot(lane[f"{side}_x_m"], lane[f"{side}_y_m"], color="0.3", lw=0.7,
+                            ls=":", label="map lane edges" if side == "left" else None)
         ax.plot(xr, yr, "k--", lw=1.2, label="reference")
         ax.plot(x, y, "tab:blue", lw=1.5, label="vehicle")
         ax.plot(x[:1], y[:1], "go", ms=5, label="start")

@@ -1,4 +1,5 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -39,6 +40,15 @@ int runScenario(const RunArgs& a) {
   ov.seed = a.seed.empty() ? -1 : parseSeed(a.seed);
   ov.variant = a.variant;
   const io::ScenarioFile file = io::loadScenarioFile(a.scenario, ov);
+  // Undrivable map sections, one line each (the same for every plant of a variant).
+  std::vector<std::string> warned;
+  for (const auto& r : file.runs) {
+    for (const std::string& w : r.road_warnings) {
+      if (std::find(warned.begin(), warned.end(), w) != warned.end()) continue;
+      warned.push_back(w);
+      std::cerr << "truckmpc run: warning: " << w << std::endl;
+    }
+  }
   // Before the first simulation: an unwritable folder is bad input, not a lost run.
   prepareOutDir(a.out, "--out");
   if (!a.dump_qp.empty()) prepareOutDir(a.dump_qp, "--dump-qp");

@@ -59,6 +59,9 @@ struct Done {
   sim::PlantKind plant;
   sim::RunSpec spec;
   sim::RunMetrics m;
+  /// Map roads: the fitted reference's largest distance to the map, outside undrivable
+  /// sections [m]; NaN for other roads.
+  double map_deviation_max_m = NAN;
 };
 
 using detail::fmt;
@@ -269,7 +272,8 @@ void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std:
         d.collided_runs.push_back(run.spec.name + " (t = " + fmt(r.metrics.first_collision_s, 2) +
                                   " s)");
       }
-      (d.*out).push_back({run.scenario, run.variant, run.spec.plant, run.spec, r.metrics});
+      (d.*out).push_back({run.scenario, run.variant, run.spec.plant, run.spec, r.metrics,
+                          run.fit_deviation_max_drivable_m});
       char line[256];
       std::snprintf(line, sizeof line, "[%s%d/%d] %-44s lat max %.3f m, %.2f s", label.c_str(),
                     ++count, total, run.spec.name.c_str(), r.metrics.all.lateral_max_m,
@@ -559,20 +563,33 @@ void reportTrafficAndRoads(std::ostringstream& md, std::vector<Target>& targets,
   md << "\n## Section 6.4 — real roads (table 6.4 weights)\n\n"
      << "The thesis' road is not published; its figures (Δy mean " << fmt(th.r64.dy)
      << " m, Δy max " << fmt(th.r64.dymax, 1) << " m, Δx mean " << fmt(th.r64.dx, 1)
-     << " m, Δx max " << fmt(th.r64.dxmax, 1) << " m) are compared with each of ours.\n\n"
-     << "| road | plant | Δy mean | Δy max | Δx mean | Δx max | max a_y | "
-        "|\n|---|---|---|---|---|---|---|---|\n";
+     << " m, Δx max " << fmt(th.r64.dxmax, 1)
+     << " m) are compared with each of ours. Δy, Δx are "
+        "against our reference; the lane error is the CoG's distance to the map's own lane "
+        "centre (the CSV centre line, projected on its polyline at every control step), and "
+        "the target (GCDC accuracy) is on it. Reference → map: the fitted reference's largest "
+        "distance to the map where the map is drivable (docs/references.md).\n\n"
+     << "| road | plant | Δy mean | Δy max | Δx mean | Δx max | lane error mean | lane error "
+        "max | reference → map max | max a_y | QP failures | |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& d : done) {
     if (d.scenario != "real_road") continue;
     md << "| " << d.variant << " | " << sim::toString(d.plant) << " | "
        << fmt(d.m.all.lateral_mean_m) << " m | " << fmt(d.m.all.lateral_max_m) << " m | "
        << fmt(d.m.all.longitudinal_mean_m) << " m | " << fmt(d.m.all.longitudinal_max_m) << " m | "
-       << fmt(d.m.max_lateral_accel_mps2, 2) << " | "
-       << verdict(th.r64.dymax, d.m.all.lateral_max_m, 0.05) << " (Δy max) |\n";
+       << fmt(d.m.lane_error_mean_m) << " m | " << fmt(d.m.lane_error_max_m) << " m | "
+       << fmt(d.map_deviation_max_m, 4) << " m | " << fmt(d.m.max_lateral_accel_mps2, 2) << " | "
+       << d.m.qp_failures << " | " << verdict(th.r64.dymax, d.m.all.lateral_max_m, 0.05)
+       << " (Δy max) |\n";
     if (d.plant == PlantKind::kFourWheel) {
-      targets.push_back(targetAtMost("real road " + d.variant + ": lateral max <= 0.2 m",
-                                     d.m.all.lateral_max_m, 0.2,
-                                     fmt(d.m.all.lateral_max_m, 3) + " m"));
+      targets.push_back(targetAtMost("real road " + d.variant + ": lane error max <= 0.2 m",
+                                     d.m.lane_error_max_m, 0.2,
+                                     fmt(d.m.lane_error_max_m, 3) + " m"));
+      targets.push_back(targetAtMost(
+          "real road " + d.variant + ": reference-to-map deviation <= 0.05 m (drivable)",
+          d.map_deviation_max_m, 0.05, fmt(d.map_deviation_max_m, 4) + " m"));
+      targets.push_back(targetAtMost("real road " + d.variant + ": zero QP failures",
+                                     d.m.qp_failures, 0.0, std::to_string(d.m.qp_failures)));
     }
   }
 }

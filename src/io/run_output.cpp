@@ -52,6 +52,14 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   for (auto it = all.begin(); it != all.end(); ++it) {
     if (it.key() != "samples") j[it.key()] = it.value();
   }
+  // Map roads: against the map's lane centre, and how far the fitted reference is from it.
+  j["lane_error_mean_m"] = number(m.lane_error_mean_m);
+  j["lane_error_max_m"] = number(m.lane_error_max_m);
+  j["reference_map_deviation_mean_m"] = number(run.fit_deviation_mean_m);
+  j["reference_map_deviation_max_m"] = number(run.fit_deviation_max_m);
+  j["reference_map_deviation_max_drivable_m"] = number(run.fit_deviation_max_drivable_m);
+  j["undrivable_sections"] = run.fit_undrivable_sections;
+  j["road_warnings"] = run.road_warnings;
   j["manoeuvre"] = errorsJson(m.manoeuvre);
   j["speed_error_max_mps"] = number(m.speed_error_max_mps);
   j["max_lateral_accel_mps2"] = number(m.max_lateral_accel_mps2);
@@ -184,8 +192,33 @@ double qpFailureRate(const sim::RunMetrics& m) {
   return static_cast<double>(std::max(m.qp_failures, m.fallback_steps)) / m.control_steps;
 }
 
+std::string mapLaneCsv(const reference::MapLane& lane) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "x_m,y_m\n";
+  for (const Eigen::Vector2d& p : lane.centre.points()) out << p.x() << ',' << p.y() << '\n';
+  return out.str();
+}
+
+std::string mapLaneEdgesCsv(const reference::MapLane& lane) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "left_x_m,left_y_m,right_x_m,right_y_m\n";
+  const std::size_t n = std::min(lane.left_edge.size(), lane.right_edge.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    out << lane.left_edge[i].x() << ',' << lane.left_edge[i].y() << ',' << lane.right_edge[i].x()
+        << ',' << lane.right_edge[i].y() << '\n';
+  }
+  return out.str();
+}
+
 void writeRunOutputs(const std::string& dir, const ScenarioRun& run, const sim::RunResult& result) {
   std::filesystem::create_directories(dir);
+  if (run.map_lane) {
+    writeFileAtomic(dir + "/map_lane.csv", mapLaneCsv(*run.map_lane));
+    if (!run.map_lane->left_edge.empty())
+      writeFileAtomic(dir + "/map_lane_edges.csv", mapLaneEdgesCsv(*run.map_lane));
+  }
   writeFileAtomic(dir + "/trace.csv", traceCsv(result));
   writeFileAtomic(dir + "/summary.json", summaryJson(run, result));
   writeFileAtomic(dir + "/timing.json", timingJson(run, result));

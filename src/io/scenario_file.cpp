@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "common/detail/yaml_reader.hpp"
 #include "io/detail/traffic_randomization.hpp"
 #include "truckmpc/common/data_path.hpp"
+#include "truckmpc/reference/lane_fit.hpp"
 #include "truckmpc/reference/opendrive.hpp"
 #include "truckmpc/reference/road.hpp"
 #include "truckmpc/reference/scenarios.hpp"
@@ -305,7 +307,8 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
 // An OpenDRIVE lane's centre line as raw road points (the input of a CSV road): `file`, `route`
 // (a list of road ids) or `road` (one id), `lane`, `ds_m`.
 reference::RoadCsv readOpenDriveLane(YamlMap& road, const YAML::Node& node, const std::string& file,
-                                     std::string& note) {
+                                     std::string& note, std::vector<Eigen::Vector2d>& left,
+                                     std::vector<Eigen::Vector2d>& right) {
   const std::string xodr = resolveFile(road.string("file"), file);
   std::vector<std::string> route;
   if (road.has("route") == road.has("road")) {
@@ -342,6 +345,8 @@ reference::RoadCsv readOpenDriveLane(YamlMap& road, const YAML::Node& node, cons
     raw.x_m.push_back(pts[i].x_m);
     raw.y_m.push_back(pts[i].y_m);
     raw.psi_rad.push_back(pts[i].heading_rad);
+    left.emplace_back(pts[i].left_x_m, pts[i].left_y_m);
+    right.emplace_back(pts[i].right_x_m, pts[i].right_y_m);
   }
   std::string ids;
   for (const std::string& id : route) ids += (ids.empty() ? "" : ",") + id;
@@ -351,11 +356,118 @@ reference::RoadCsv readOpenDriveLane(YamlMap& road, const YAML::Node& node, cons
   return raw;
 }
 
+// The fastest the speed section lets the truck drive (its speed_mps, speed_limit_mps,
+// start_speed_mps): the curvature rate the reference may have comes from it. Read from the
+// node, unvalidated (readSpeedProfile validates the same keys).
+double topSpeed(const YAML::Node& node, double v_cruise) {
+  double v = v_cruise;
+  const YAML::Node speed = node["speed"];
+  if (!speed || !speed.IsMap()) return v;
+  for (const char* key : {"speed_limit_mps", "start_speed_mps"}) {
+    const YAML::Node k = speed[key];
+    if (!k || !k.IsScalar()) continue;
+    try {
+      const double x = k.as<double>();
+      if (std::isfinite(x)) v = std::max(v, x);
+    } catch (const YAML::Exception&) {
+      // Not a number: readSpeedProfile reports it.
+    }
+  }
+  return v;
+}
+
+// A map road (CSV centre line, or an OpenDRIVE lane's centre sampled into the same points):
+// the reference fitted within road.fit_tolerance_m of the map where the truck can drive it
+// (docs/references.md), the map's lane for the lane error, undrivable sections reported.
+reference::Path readMapRoad(YamlMap& road, const YAML::Node& node, const std::string& file,
+                            const std::string& type, double v_cruise, ScenarioRun& base,
+                            std::vector<double>& limit_s, std::vector<double>& limit_v) {
+  const sim::RunSpec& spec = base.spec;
+  if (road.has("max_curvature_1pm")) {
+    road.fail("max_curvature_1pm",
+              "was removed (issue 11): the reference is now fitted within road.fit_tolerance_m "
+              "of the map and limited to the truck's curvature and steering rate; delete the "
+              "key (docs/references.md)");
+  }
+  std::string source;
+  auto lane = std::make_shared<reference::MapLane>();
+  const reference::RoadCsv raw =
+      type == "csv"
+          ? reference::readRoadCsv(resolveFile(road.string("file"), file))
+          : readOpenDriveLane(road, node["road"], file, source, lane->left_edge, lane->right_edge);
+  reference::LaneFitOptions o;
+  // OpenDRIVE points are exact map geometry, a CSV's are measured.
+  o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, type == "csv" ? 0.05 : 0.0);
+  o.tolerance_m = road.number("fit_tolerance_m", 0.005, 1.0, o.tolerance_m);
+  // Drivable for this truck: curvature 0.9 tan(delta_max) / L, curvature rate
+  // 0.9 delta_rate_max / (L v_top) (kappa = tan(delta) / L, d kappa / dt >= delta_rate / L).
+  const double L = base.vehicle.chassis.wheelbase();
+  const double v_top = topSpeed(node, v_cruise);
+  o.kappa_max_1pm = 0.9 * std::tan(spec.controller.steer_max_rad) / L;
+  o.kappa_rate_max_1pm2 = 0.9 * spec.controller.steer_rate_max_rad_s / (L * v_top);
+  reference::LaneFit fit;
+  try {
+    fit = reference::fitLane(raw, o);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(file + ": field 'road': " + e.what());
+  }
+  lane->file = raw.file;
+  lane->centre = fit.map;
+  if (type == "opendrive") {
+    double w = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < lane->left_edge.size(); ++i)
+      w = std::min(w, (lane->left_edge[i] - lane->right_edge[i]).norm());
+    if (std::isfinite(w)) lane->lane_width_m = w;
+    // The edges at the map's samples (for the plots), the centre densified like a CSV's.
+  } else if (road.has("lane_width_m")) {
+    lane->lane_width_m = road.number("lane_width_m", 0.5, 10.0);
+    const reference::Polyline& c = lane->centre;
+    for (std::size_t i = 0; i < c.points().size(); ++i) {
+      const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(i + 1, c.points().size() - 1);
+      const Eigen::Vector2d t = (c.points()[b] - c.points()[a]).normalized();
+      const Eigen::Vector2d n(-t.y(), t.x());
+      lane->left_edge.push_back(c.points()[i] + 0.5 * lane->lane_width_m * n);
+      lane->right_edge.push_back(c.points()[i] - 0.5 * lane->lane_width_m * n);
+    }
+  }
+  for (const reference::UndrivableSection& sec : fit.undrivable) {
+    const std::string line = reference::describeUndrivable(raw.file, sec, o);
+    if (sec.deviation_max_m > 0.5 * lane->lane_width_m) {
+      throw std::invalid_argument(line + ", more than half the lane width (" +
+                                  std::to_string(0.5 * lane->lane_width_m) +
+                                  " m): refused (field 'road')");
+    }
+    base.road_warnings.push_back(line);
+  }
+  if (fit.qp_failures > 0) {
+    base.road_warnings.push_back(raw.file + ": the reference fit left " +
+                                 std::to_string(fit.qp_failures) +
+                                 " window(s) unsolved (kept the previous estimate)");
+  }
+  base.map_lane = lane;
+  base.spec.map_centre = std::shared_ptr<const reference::Polyline>(lane, &lane->centre);
+  base.fit_deviation_mean_m = fit.deviation_mean_m;
+  base.fit_deviation_max_m = fit.deviation_max_m;
+  base.fit_deviation_max_drivable_m = fit.deviation_max_drivable_m;
+  base.fit_undrivable_sections = static_cast<int>(fit.undrivable.size());
+  char note[256];
+  std::snprintf(note, sizeof note,
+                "fit within %.3f m of the map (kappa <= %.4f 1/m, rate <= %.4f 1/m^2 at %.1f "
+                "m/s): deviation mean %.4f m, max %.4f m, max where drivable %.4f m, "
+                "max |kappa| %.4f 1/m, %zu undrivable section(s)",
+                o.tolerance_m, o.kappa_max_1pm, o.kappa_rate_max_1pm2, v_top, fit.deviation_mean_m,
+                fit.deviation_max_m, fit.deviation_max_drivable_m, fit.max_curvature_1pm,
+                fit.undrivable.size());
+  base.road_note = source + note;
+  limit_s = fit.road.point_s_m;
+  limit_v = fit.road.v_mps;
+  return fit.road.path;
+}
+
 // The road: its path, and a CSV road's own speed limits (s, v) when it has them.
 reference::Path readRoad(YamlMap& root, const YAML::Node& node, const std::string& file,
                          double v_cruise, ScenarioRun& base, std::vector<double>& limit_s,
                          std::vector<double>& limit_v) {
-  const sim::RunSpec& spec = base.spec;
   YamlMap road = root.map("road");
   const std::string type =
       road.choice("type", {"straight", "lane_change", "turn", "csv", "opendrive"}, "straight");
@@ -387,36 +499,7 @@ reference::Path readRoad(YamlMap& root, const YAML::Node& node, const std::strin
     const reference::QuadraticBezier b = reference::turnCurve(t);
     base.control_points = {b.p0, b.p1, b.p2};
   } else {
-    // A CSV centre line, or an OpenDRIVE lane's centre sampled into the same points.
-    reference::CsvRoadOptions o;
-    std::string source;
-    const reference::RoadCsv raw =
-        type == "csv" ? reference::readRoadCsv(resolveFile(road.string("file"), file))
-                      : readOpenDriveLane(road, node["road"], file, source);
-    // OpenDRIVE points are exact map geometry, a CSV's are measured.
-    o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, type == "csv" ? o.noise_std_m : 0.01);
-    // A drivable reference: map centre lines can bend more sharply than the truck can steer
-    // (kappa_max = tan(delta_max) / L). Unless told otherwise, the smoothing is increased in
-    // steps of 25 % until max |kappa| <= 0.9 kappa_max; the residual to the map is reported.
-    const double kappa_truck =
-        std::tan(spec.controller.steer_max_rad) / base.vehicle.chassis.wheelbase();
-    const double kappa_cap = road.number("max_curvature_1pm", 0.0, 10.0, 0.9 * kappa_truck);
-    reference::Road r = reference::smoothRoad(raw, o);
-    auto maxCurvature = [](const reference::Path& p) {
-      double k = 0.0;
-      for (const auto& pt : p.sample(0.5)) k = std::max(k, std::abs(pt.curvature_1pm));
-      return k;
-    };
-    for (int i = 0; i < 30 && kappa_cap > 0.0 && maxCurvature(r.path) > kappa_cap; ++i) {
-      o.noise_std_m = std::max(o.noise_std_m, 0.01) * 1.25;
-      r = reference::smoothRoad(raw, o);
-    }
-    base.road_note = source + "smoothing noise_std_m " + std::to_string(o.noise_std_m) +
-                     ", max |kappa| " + std::to_string(maxCurvature(r.path)) +
-                     " 1/m, residual rms to the map " + std::to_string(r.residual_rms_m) + " m";
-    path = r.path;
-    limit_s = r.point_s_m;
-    limit_v = r.v_mps;
+    path = readMapRoad(road, node, file, type, v_cruise, base, limit_s, limit_v);
   }
   road.finish();
 

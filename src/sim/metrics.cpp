@@ -20,7 +20,8 @@ Stats statsOf(std::vector<double> v) {
   return s;
 }
 
-RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s) {
+RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s,
+                          const reference::Polyline* map_centre) {
   RunMetrics m;
   auto accumulate = [](ErrorMetrics& e, const TraceRow& r) {
     const double lat = std::abs(r.lateral_error_m), lon = std::abs(r.longitudinal_error_m);
@@ -69,6 +70,14 @@ RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s) {
     } else if (last_bad_t < trace.back().t_s) {
       m.time_to_trajectory_s = last_bad_t + dt_s - trace.front().t_s;
     }  // else: never recovered, NaN
+  }
+  if (map_centre != nullptr && !trace.empty()) {
+    std::vector<Eigen::Vector2d> points;
+    points.reserve(trace.size());
+    for (const auto& r : trace) points.emplace_back(r.z[kX], r.z[kY]);
+    const reference::LaneErrorStats lane = reference::laneErrors(*map_centre, points);
+    m.lane_error_mean_m = lane.mean_m;
+    m.lane_error_max_m = lane.max_m;
   }
   m.controller_step_us = statsOf(times);
   m.control_steps = static_cast<int>(trace.size());

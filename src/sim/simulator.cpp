@@ -394,7 +394,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   if (monitor.collided()) out.end = RunEnd::kCollision;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  out.metrics = computeMetrics(out.trace, dt);
+  out.metrics = computeMetrics(out.trace, dt, spec.map_centre.get());
   out.metrics.max_lateral_accel_mps2 = max_lat;
   out.metrics.max_abs_long_accel_mps2 = max_long;
   plant->rollExtremes(out.metrics);

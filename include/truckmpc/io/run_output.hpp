@@ -38,7 +38,15 @@ void writeFileAtomic(const std::string& path, const std::string& text);
 /// max(qp_failures, fallback_steps) / control_steps (0 for a run without control steps).
 double qpFailureRate(const sim::RunMetrics& metrics);
 
-/// Writes DIR/summary.json, DIR/trace.csv, DIR/timing.json and DIR/timing.csv (creating DIR).
+/// The map's lane centre (reference::mapCentreLine) as CSV text: x_m, y_m.
+std::string mapLaneCsv(const reference::MapLane& lane);
+/// The map's lane edges as CSV text: left_x_m, left_y_m, right_x_m, right_y_m (OpenDRIVE lane
+/// widths at the map's samples, or a CSV road's +- lane_width_m / 2).
+std::string mapLaneEdgesCsv(const reference::MapLane& lane);
+
+/// Writes DIR/summary.json, DIR/trace.csv, DIR/timing.json and DIR/timing.csv (creating DIR),
+/// and for a map road (csv, opendrive) DIR/map_lane.csv and, where the map has lane edges,
+/// DIR/map_lane_edges.csv (for the plots).
 void writeRunOutputs(const std::string& dir, const ScenarioRun& run, const sim::RunResult& result);
 
 }  // namespace truckmpc::io

@@ -8,11 +8,14 @@
 /// unknown key, a wrong type or an out-of-range value throws std::invalid_argument naming the
 /// file and the field.
 
+#include <cmath>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "truckmpc/io/traffic_randomization.hpp"
+#include "truckmpc/reference/lane_fit.hpp"
 #include "truckmpc/reference/path.hpp"
 #include "truckmpc/reference/trajectory.hpp"
 #include "truckmpc/sim/simulator.hpp"
@@ -25,8 +28,18 @@ struct ScenarioRun {
   std::string scenario;   ///< the file's `name`
   std::string variant;    ///< the variant's `name`, empty for a file without variants
   std::string road_type;  ///< straight, lane_change, turn, csv or opendrive
-  std::string road_note;  ///< for csv / opendrive roads: the source, the smoothing used and its
+  std::string road_note;  ///< for csv / opendrive roads: the source, the fit used and its
                           ///< residual to the map
+  /// Map roads (csv, opendrive): one line per undrivable section (and unsolved fit windows),
+  /// printed by the application when it loads the file, and listed in summary.json.
+  std::vector<std::string> road_warnings;
+  /// Map roads: the map's lane (centre as given, edges where known), else null. The lane error
+  /// (summary.json lane_error_*) is measured against its centre (spec.map_centre).
+  std::shared_ptr<const reference::MapLane> map_lane;
+  /// Map roads: reference-to-map distance of the fitted reference, mean and max over the whole
+  /// reference and max outside undrivable sections [m]; NaN for other roads.
+  double fit_deviation_mean_m = NAN, fit_deviation_max_m = NAN, fit_deviation_max_drivable_m = NAN;
+  int fit_undrivable_sections = 0;  ///< map sections the truck cannot follow within tolerance
   vehicle::VehicleParams vehicle;
   reference::Path path;  ///< the reference path of the road
   /// The Bezier control points of a lane change or turn (thesis figures 4.2, 4.4), else empty.

@@ -18,6 +18,7 @@
 
 #include "truckmpc/common/types.hpp"
 #include "truckmpc/mpc/mpc_controller.hpp"
+#include "truckmpc/reference/lane_fit.hpp"
 #include "truckmpc/reference/path.hpp"
 #include "truckmpc/reference/trajectory.hpp"
 #include "truckmpc/vehicle/bicycle_model.hpp"
@@ -209,6 +210,10 @@ struct RunSpec {
   double retime_threshold_m = 0.5;
   std::vector<ScriptedVehicle> vehicles;
   mpc::MpcSettings controller;
+  /// The map's lane centre as the map gives it (a CSV centre line, an OpenDRIVE lane), or null:
+  /// the lane error (RunMetrics::lane) is the distance of the plant's true X, Y (the CoG, the
+  /// point the controller tracks) to it, at every control step.
+  std::shared_ptr<const reference::Polyline> map_centre;
 
   /// Throws std::invalid_argument naming the field when a value is not allowed.
   void validate() const;
@@ -275,6 +280,9 @@ struct RunMetrics {
   double min_bumper_gap_m = NAN;         ///< min bumper-to-bumper gap along the path, our lane [m]
   double emergency_braking_s = 0.0;      ///< time with the command below accel_min_mps2 [s]
   double min_speed_mps = NAN;            ///< smallest plant v_x; negative = it reversed [m/s]
+  /// Distance of the plant's CoG to the map's lane centre (RunSpec::map_centre), projected on
+  /// the map polyline at every control step: mean and max [m]; NaN without a map.
+  double lane_error_mean_m = NAN, lane_error_max_m = NAN;
   int qp_failures = 0;
   int fallback_steps = 0;
   Stats controller_step_us;
@@ -283,8 +291,9 @@ struct RunMetrics {
   int control_steps = 0;
 };
 
-/// Computes the metrics of a trace (one function for every run).
-RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s);
+/// Computes the metrics of a trace (one function for every run); with a map, the lane error too.
+RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s,
+                          const reference::Polyline* map_centre = nullptr);
 
 /// How a run ended.
 enum class RunEnd {
