@@ -432,17 +432,15 @@ reference::Path readMapRoad(YamlMap& road, const YAML::Node& node, const std::st
   }
   for (const reference::UndrivableSection& sec : fit.undrivable) {
     const std::string line = reference::describeUndrivable(raw.file, sec, o);
+    if (!std::isfinite(sec.deviation_max_m)) {
+      throw std::invalid_argument(line + ": refused (field 'road')");
+    }
     if (sec.deviation_max_m > 0.5 * lane->lane_width_m) {
       throw std::invalid_argument(line + ", more than half the lane width (" +
                                   std::to_string(0.5 * lane->lane_width_m) +
                                   " m): refused (field 'road')");
     }
     base.road_warnings.push_back(line);
-  }
-  if (fit.qp_failures > 0) {
-    base.road_warnings.push_back(raw.file + ": the reference fit left " +
-                                 std::to_string(fit.qp_failures) +
-                                 " window(s) unsolved (kept the previous estimate)");
   }
   base.map_lane = lane;
   base.spec.map_centre = std::shared_ptr<const reference::Polyline>(lane, &lane->centre);

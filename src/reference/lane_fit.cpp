@@ -172,7 +172,7 @@ Stations makeStations(const Path& base, const Polyline& map, bool closed, double
   return st;
 }
 
-constexpr double kStationMargin_m = 0.002;
+constexpr double kStationMargin_m = 0.005;
 // Out-of-band stations closer than this along the map form one undrivable section (the
 // least-deviation path may cross the lane centre inside it) [m].
 constexpr double kSectionMergeGap_m = 20.0;
@@ -341,8 +341,11 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
       d = before;
       out = solveWindow(st, options, k0, W, fixed, true, nullptr, d, fit.qp_solves);
       if (out == WindowOutcome::kFailed) {
+        // No least-deviation path found: the whole window is an undrivable section with no
+        // drivable path (the loader refuses it), never a silent reshaping.
         ++fit.qp_failures;
         d = before;
+        for (int j = k0; j < k0 + W; ++j) soft_mask[j] = 2;
       } else {
         const std::vector<double> all_soft = d;
         for (int widen = 3, attempt = 0; attempt < 4; ++attempt, widen *= 3) {
@@ -402,6 +405,7 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
     }
     UndrivableSection& sec = fit.undrivable.back();
     sec.s_end_m = j;
+    if (soft_mask[j] == 2) sec.deviation_max_m = std::numeric_limits<double>::infinity();
     sec.map_curvature_1pm = std::max(sec.map_curvature_1pm, std::abs(st.kappa_base[j]));
     sec.map_curvature_rate_1pm2 = std::max(sec.map_curvature_rate_1pm2, rate);
     sec.deviation_max_m = std::max(sec.deviation_max_m, dev);
@@ -461,7 +465,14 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
 std::string describeUndrivable(const std::string& file, const UndrivableSection& sec,
                                const LaneFitOptions& o) {
   char line[512];
-  if (sec.map_curvature_1pm > o.kappa_max_1pm) {
+  if (!std::isfinite(sec.deviation_max_m)) {
+    std::snprintf(line, sizeof line,
+                  "%s: the map is not drivable at s = %.1f-%.1f m: curvature %.4f 1/m against "
+                  "the truck's limit %.4f 1/m (rate %.4f against %.4f 1/m^2), and the fit found "
+                  "no drivable path there",
+                  file.c_str(), sec.s_begin_m, sec.s_end_m, sec.map_curvature_1pm, o.kappa_max_1pm,
+                  sec.map_curvature_rate_1pm2, o.kappa_rate_max_1pm2);
+  } else if (sec.map_curvature_1pm > o.kappa_max_1pm) {
     std::snprintf(line, sizeof line,
                   "%s: the map is not drivable at s = %.1f-%.1f m: curvature %.4f 1/m against "
                   "the truck's limit %.4f 1/m; the reference leaves the lane centre by up to "

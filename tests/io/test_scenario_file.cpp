@@ -449,8 +449,9 @@ TEST(OpenDriveRoad, ShippedLanesFollowTheMapLaneCentre) {
     const auto pts = reference::laneCentreLine(
         reference::readOpenDrive(std::string(TRUCKMPC_SOURCE_DIR) + "/data/opendrive/" + l.file),
         l.route, l.lane, 0.5);
-    // The smoothed path (noise_std_m 0.01) stays within a few centimetres of every map sample:
-    // the distance of each sample to the path's polyline at 0.25 m (both run along the route).
+    // The fitted path (road.fit_tolerance_m 0.05) stays within the tolerance of every map sample
+    // (independent samples at 0.5 m): the distance of each sample to the path's polyline at
+    // 0.25 m (both run along the route).
     const auto ps = r.path.sample(0.25);
     auto seg = [&](std::size_t a, const reference::LaneSample& p) {
       const double ux = ps[a + 1].x_m - ps[a].x_m, uy = ps[a + 1].y_m - ps[a].y_m;
@@ -464,9 +465,9 @@ TEST(OpenDriveRoad, ShippedLanesFollowTheMapLaneCentre) {
       while (j + 2 < ps.size() && seg(j + 1, p) <= seg(j, p)) ++j;
       worst = std::max(worst, seg(j, p));
     }
-    std::printf("[figure] %s: smoothed path to map lane centre max %.4f m\n", r.variant.c_str(),
+    std::printf("[figure] %s: fitted path to map lane centre max %.4f m\n", r.variant.c_str(),
                 worst);
-    EXPECT_LT(worst, 0.1) << "path to map lane centre";
+    EXPECT_LE(worst, 0.05 + 1e-3) << "path to map lane centre";
     EXPECT_NEAR(r.path.length(), pts.back().s_m, 0.01 * pts.back().s_m);
   }
 }
