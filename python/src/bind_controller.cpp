@@ -130,6 +130,9 @@ void bindSettings(py::module_& m) {
       TRUCKMPC_RW(standstill_hold_decel_mps2) TRUCKMPC_RW(affine_residual)
       TRUCKMPC_RW(prediction_substeps) TRUCKMPC_RW(model) TRUCKMPC_RW(qp)
       TRUCKMPC_RW(warm_start) TRUCKMPC_RW(warm_start_shift)
+      TRUCKMPC_RW(riccati_terminal_cost) TRUCKMPC_RW(gap_reference)
+      TRUCKMPC_RW(follow_extra_gap_m) TRUCKMPC_RW(follow_extra_headway_s)
+      TRUCKMPC_RW(follow_time_constant_s)
       // clang-format on
       .def("validate", &MpcSettings::validate, py::arg("field_prefix") = "",
            "Raises truckmpc.Error naming the field when a value is not allowed.");
@@ -176,6 +179,7 @@ void bindResult(py::module_& m) {
       .def_readonly("constrained_vehicles", &MpcResult::constrained_vehicles)
       .def_readonly("emergency_braking", &MpcResult::emergency_braking)
       .def_readonly("standstill_hold", &MpcResult::standstill_hold)
+      .def_readonly("gap_reference_active", &MpcResult::gap_reference_active)
       .def_readonly("safety_slack", &MpcResult::safety_slack)
       .def_readonly("safe_distance_slack", &MpcResult::safe_distance_slack)
       .def_readonly("fallback", &MpcResult::fallback)
