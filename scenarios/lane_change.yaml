@@ -5,6 +5,8 @@ plants: [four_wheel, bicycle]
 duration_s: 25
 road:
   type: lane_change
+  # The thesis' Bezier curves (table 6.1 reproduction); new scenarios default to continuous_curvature.
+  shape: bezier
   side: left
   lane_width_m: 3.5
   lane_change_time_s: 6

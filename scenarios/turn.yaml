@@ -5,6 +5,8 @@ plants: [four_wheel, bicycle]
 duration_s: 40
 road:
   type: turn
+  # The thesis' Bezier curves (table 6.1 reproduction); new scenarios default to continuous_curvature.
+  shape: bezier
   side: left
   approach_length_m: 150
   entry_leg_m: 30

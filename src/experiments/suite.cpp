@@ -49,6 +49,9 @@ const char* const kScenarios[] = {
 // are apart from the thesis experiments' global ones.
 const char* const kTrafficScenarios[] = {"lead_emergency_brake", "stop_and_go", "cut_in",
                                          "follow_in_curve"};
+// Starts, stops and continuous-curvature manoeuvres (issue 11 items 4-6), thesis truck only,
+// reported in their own section with their own targets.
+const char* const kStartScenarios[] = {"starts_and_stops", "continuous_curvature"};
 
 constexpr double kOffsetSearchMax = 8.0;  // [m]
 // The realistic truck the thesis experiments are repeated on.
@@ -59,6 +62,10 @@ struct Done {
   sim::PlantKind plant;
   sim::RunSpec spec;
   sim::RunMetrics m;
+  // Plant truth from the trace, for the starts and stops (issue 11).
+  double time_to_9_9_mps_s = NAN;   ///< first time v_x >= 9.9 m/s (99 % of 10 m/s) [s]
+  double end_speed_mps = NAN;       ///< v_x at the end of the run [m/s]
+  double end_longitudinal_m = NAN;  ///< along-track error at the end (to a stop: its point) [m]
 };
 
 using detail::fmt;
@@ -115,7 +122,7 @@ void publish(const fs::path& stage, const fs::path& out) {
 
 // Everything the runs produce, for the report.
 struct SuiteData {
-  std::vector<Done> done, realistic, traffic;
+  std::vector<Done> done, realistic, traffic, starts;
   struct Randomized {
     std::string name;
     std::vector<MonteCarloRow> rows;
@@ -269,7 +276,18 @@ void runShipped(const SuiteOptions& opt, const ScenarioOverrides& ov, const std:
         d.collided_runs.push_back(run.spec.name + " (t = " + fmt(r.metrics.first_collision_s, 2) +
                                   " s)");
       }
-      (d.*out).push_back({run.scenario, run.variant, run.spec.plant, run.spec, r.metrics});
+      Done row{run.scenario, run.variant, run.spec.plant, run.spec, r.metrics};
+      for (const auto& t : r.trace) {
+        if (t.z[kVx] >= 9.9) {
+          row.time_to_9_9_mps_s = t.t_s;
+          break;
+        }
+      }
+      if (!r.trace.empty()) {
+        row.end_speed_mps = r.trace.back().z[kVx];
+        row.end_longitudinal_m = r.trace.back().longitudinal_error_m;
+      }
+      (d.*out).push_back(row);
       char line[256];
       std::snprintf(line, sizeof line, "[%s%d/%d] %-44s lat max %.3f m, %.2f s", label.c_str(),
                     ++count, total, run.spec.name.c_str(), r.metrics.all.lateral_max_m,
@@ -291,6 +309,9 @@ void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
   ScenarioOverrides traffic;
   traffic.name_prefix = "traffic/";
   runShipped(opt, traffic, "traffic ", true, kTrafficScenarios, &SuiteData::traffic, d);
+  ScenarioOverrides starts;
+  starts.name_prefix = "starts/";
+  runShipped(opt, starts, "starts ", true, kStartScenarios, &SuiteData::starts, d);
 }
 
 // Randomized traffic (issue 10 item 6): a short Monte Carlo batch of the shipped randomized file
@@ -708,6 +729,69 @@ void reportSafetyInTraffic(std::ostringstream& md, std::vector<Target>& targets,
                                  std::to_string(mc_fallback)));
 }
 
+// Starts, stops and continuous-curvature manoeuvres (issue 11 items 4-6).
+void reportStartsAndManoeuvres(std::ostringstream& md, std::vector<Target>& targets,
+                               const SuiteData& d) {
+  md << "\n## Starts, stops and continuous-curvature manoeuvres (issue 11)\n\n"
+     << "Four-wheel plant, table 6.4 weights; `scenarios/starts_and_stops.yaml` and "
+        "`scenarios/continuous_curvature.yaml` (septic lane change, clothoid turn; "
+        "docs/references.md). Plant truth at every plant step: max |a_y|, max |a|, min v_x; "
+        "recovered = |lateral error| < 0.1 m for good; t(9.9 m/s) = first time v_x >= 9.9 m/s; "
+        "at the end: v_x and the along-track error to the reference (at a stop: to its point).\n\n"
+     << "| run | Δy max | recovered after | max a_y | max a | min v_x | t(9.9 m/s) | v_x at the "
+        "end | Δx at the end | QP failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  auto seconds = [](double t) { return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—"); };
+  for (const auto& r : d.starts) {
+    const auto& m = r.m;
+    md << "| " << r.spec.name << " | " << fmt(m.all.lateral_max_m, 4) << " m | "
+       << seconds(m.time_to_trajectory_s) << " | " << fmt(m.max_lateral_accel_mps2, 2) << " m/s² | "
+       << fmt(m.max_abs_long_accel_mps2, 2) << " m/s² | " << fmt(m.min_speed_mps, 3) << " m/s | "
+       << seconds(r.time_to_9_9_mps_s) << " | " << fmt(r.end_speed_mps, 3) << " m/s | "
+       << fmt(r.end_longitudinal_m, 3) << " m | " << m.qp_failures << " |\n";
+    const std::string& v = r.variant;
+    const auto& n = r.spec.name;
+    if (v == "standstill_start") {
+      targets.push_back(
+          targetAtMost(n + ": 0 -> 10 m/s (9.9) in <= 15 s",
+                       std::isfinite(r.time_to_9_9_mps_s) ? r.time_to_9_9_mps_s : INFINITY, 15.0,
+                       seconds(r.time_to_9_9_mps_s)));
+      targets.push_back(targetAtMost(n + ": |a| <= 1 m/s² (plant)", m.max_abs_long_accel_mps2, 1.0,
+                                     fmt(m.max_abs_long_accel_mps2, 3) + " m/s²"));
+    }
+    if (v == "standstill_start" || v == "stop_at_end" || v == "stop_line" ||
+        v == "standstill_start_mid_road") {
+      targets.push_back(targetAtLeast(n + ": no reversing (min v_x >= 0)", m.min_speed_mps, 0.0,
+                                      fmt(m.min_speed_mps, 4) + " m/s"));
+    }
+    if (v == "heading_error_30deg") {
+      targets.push_back(
+          targetAtMost(n + ": recovered (|lateral error| < 0.1 m for good)",
+                       std::isfinite(m.time_to_trajectory_s) ? m.time_to_trajectory_s : INFINITY,
+                       r.spec.duration_s, seconds(m.time_to_trajectory_s)));
+      targets.push_back(targetAtMost(n + ": |a_y| <= 2 m/s² (plant)", m.max_lateral_accel_mps2, 2.0,
+                                     fmt(m.max_lateral_accel_mps2, 2) + " m/s²"));
+    }
+    if (v == "stop_at_end" || v == "stop_line" || v == "standstill_start_mid_road") {
+      // At rest at the stop: below the controller's standstill speed, within 0.5 m of its point.
+      targets.push_back(targetAtMost(n + ": at rest at the end (v_x <= 0.1 m/s)",
+                                     std::abs(r.end_speed_mps), 0.1,
+                                     fmt(r.end_speed_mps, 3) + " m/s"));
+      targets.push_back(targetAtMost(n + ": stopped within 0.5 m of the stop",
+                                     std::abs(r.end_longitudinal_m), 0.5,
+                                     fmt(r.end_longitudinal_m, 3) + " m"));
+    }
+    if (v == "lane_change_10mps" || v == "lane_change_25mps") {
+      targets.push_back(targetAtMost(n + ": Δy max <= 0.010 m", m.all.lateral_max_m, 0.010,
+                                     fmt(m.all.lateral_max_m, 4) + " m"));
+      targets.push_back(targetAtMost(n + ": |a_y| <= 2 m/s² at every plant step",
+                                     m.max_lateral_accel_mps2, 2.0,
+                                     fmt(m.max_lateral_accel_mps2, 2) + " m/s²"));
+    }
+    targets.push_back(
+        targetAtMost(n + ": zero QP failures", m.qp_failures, 0.0, std::to_string(m.qp_failures)));
+  }
+}
+
 // Targets over every run; the timing targets apart (timing.json).
 std::vector<Target> globalTargets(std::vector<Target>& targets, const SuiteData& d) {
   using sim::PlantKind;
@@ -807,6 +891,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   reportTable63(md, targets, d, th);
   reportTrafficAndRoads(md, targets, d, th);
   reportSafetyInTraffic(md, targets, d);
+  reportStartsAndManoeuvres(md, targets, d);
   reportTiming(md, targets, d, th);
   const std::vector<Target> timing_targets = globalTargets(targets, d);
   reportRealisticTruck(md, targets, d, th);

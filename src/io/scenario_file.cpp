@@ -220,11 +220,23 @@ sim::ScriptedVehicle readVehicle(YamlMap& v, int index, bool& on_road) {
   return out;
 }
 
-// Time to drive the whole path with the profile [s].
-double traverseTime(const reference::Path& path, const reference::SpeedProfile& profile) {
+// Time to drive the path from s0 to its end (or to the profile's stop) with the profile [s].
+double traverseTime(const reference::Path& path, const reference::SpeedProfile& profile,
+                    double s0) {
+  if (profile.hasStandstill()) {  // timed as the reference is (SpeedProfile::advance)
+    const double dt = 0.05;
+    double t = 0.0, s = s0;
+    while (s < path.length() - 1e-6 && t < 3600.0) {
+      const double next = profile.advance(s, dt);
+      if (!(next > s)) break;  // stopped
+      s = next;
+      t += dt;
+    }
+    return t;
+  }
   const double ds = 0.5;
   double t = 0.0;
-  for (double s = 0.0; s < path.length(); s += ds) {
+  for (double s = s0; s < path.length(); s += ds) {
     t += std::min(ds, path.length() - s) / std::max(0.1, profile.speed(s + 0.5 * ds));
   }
   return t;
@@ -257,8 +269,33 @@ std::vector<sim::PlantKind> readPlants(YamlMap& root, const YAML::Node& node,
   return plants;
 }
 
+// Where and how fast the run starts (`initial`), as far as the reference depends on it.
+struct InitialStart {
+  bool has_speed = false;
+  double speed_mps = 0.0;  ///< initial.speed_mps: the reference starts at this speed [m/s]
+  double s_m = 0.0;        ///< initial.s_m: the arc length the run starts at [m]
+};
+
+// Rewrites a library validation message "<Spec>: 'member' = value ..." into "<file>: field
+// '<section>.<key>' = value ..." with the scenario's own key for the member (names: member ->
+// key); a message without a known member keeps its text after the file and section.
+[[noreturn]] void rethrowAsField(const std::invalid_argument& e, const std::string& file,
+                                 const std::string& section,
+                                 const std::vector<std::pair<std::string, std::string>>& names) {
+  const std::string what = e.what();
+  for (const auto& [member, key] : names) {
+    const std::string quoted = "'" + member + "'";
+    const std::size_t at = what.find(quoted);
+    if (at == std::string::npos) continue;
+    throw std::invalid_argument(file + ": field '" + section + "." + key + "'" +
+                                what.substr(at + quoted.size()));
+  }
+  throw std::invalid_argument(file + ": field '" + section + "': " + what);
+}
+
 // The run settings outside the controller: plant, start, noise, re-timing, other vehicles.
-void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_road) {
+void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_road,
+                     InitialStart& start) {
   if (auto p = root.optionalMap("plant")) {
     spec.bicycle_dt_s = p->number("bicycle_dt_s", 1e-4, 1.0, spec.bicycle_dt_s);
     spec.bicycle_integrator = integrator(*p, "bicycle_integrator", spec.bicycle_integrator);
@@ -277,6 +314,10 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
   }
   if (auto i = root.optionalMap("initial")) {
     spec.initial_lateral_offset_m = i->number("lateral_offset_m", -20.0, 20.0, 0.0);
+    spec.initial_heading_error_rad = i->number("heading_error_deg", -90.0, 90.0, 0.0) * kDeg;
+    start.has_speed = i->has("speed_mps");
+    start.speed_mps = i->number("speed_mps", 0.0, 60.0, 0.0);
+    start.s_m = i->number("s_m", 0.0, 1e6, 0.0);
     i->finish();
   }
   if (auto n = root.optionalMap("noise")) {
@@ -364,28 +405,67 @@ reference::Path readRoad(YamlMap& root, const YAML::Node& node, const std::strin
   if (type == "straight") {
     path = reference::makeStraight(0.0, 0.0, 0.0, road.number("length_m", 1.0, 1e5));
   } else if (type == "lane_change") {
+    // continuous_curvature (the septic offset, the default) or the thesis' two Bezier curves.
+    const bool bezier = road.choice("shape", {"continuous_curvature", "bezier"},
+                                    "continuous_curvature") == "bezier";
     reference::LaneChangeSpec lc;
     lc.lane_width_m = road.number("lane_width_m", 0.5, 10.0, lc.lane_width_m);
     lc.lane_change_time_s = road.number("lane_change_time_s", 0.5, 60.0, lc.lane_change_time_s);
-    lc.c = road.number("c", 0.01, 0.99, lc.c);
+    if (bezier) {
+      lc.c = road.number("c", 0.01, 0.99, lc.c);
+    } else if (road.has("c")) {
+      road.fail("c", "is the Bezier curves' parameter; allowed only with shape: bezier");
+    }
     lc.side = side(road);
     lc.lead_in_m = road.number("lead_in_m", 0.0, 1e4, lc.lead_in_m);
     lc.lead_out_m = road.number("lead_out_m", 0.0, 1e4, lc.lead_out_m);
     lc.speed_mps = v_cruise;
-    path = reference::makeLaneChange(lc);
-    const auto [first, second] = reference::laneChangeCurves(lc);
-    base.control_points = {first.p0, first.p1, first.p2, second.p1, second.p2};
+    if (bezier) {
+      path = reference::makeLaneChange(lc);
+      const auto [first, second] = reference::laneChangeCurves(lc);
+      base.control_points = {first.p0, first.p1, first.p2, second.p1, second.p2};
+    } else {
+      path = reference::makeSmoothLaneChange(lc);
+    }
   } else if (type == "turn") {
-    reference::TurnSpec t;
-    t.side = side(road);
-    t.turn_angle_rad = road.number("turn_angle_deg", 1.0, 179.0, 90.0) * kDeg;
-    t.approach_length_m = road.number("approach_length_m", 0.0, 1e4, t.approach_length_m);
-    t.entry_leg_m = road.number("entry_leg_m", 0.5, 1e3, t.entry_leg_m);
-    t.exit_leg_m = road.number("exit_leg_m", 0.5, 1e3, t.exit_leg_m);
-    t.exit_length_m = road.number("exit_length_m", 0.0, 1e4, t.exit_length_m);
-    path = reference::makeTurn(t);
-    const reference::QuadraticBezier b = reference::turnCurve(t);
-    base.control_points = {b.p0, b.p1, b.p2};
+    // continuous_curvature (clothoid - arc - clothoid, the default) or the thesis' Bezier curve.
+    const bool bezier = road.choice("shape", {"continuous_curvature", "bezier"},
+                                    "continuous_curvature") == "bezier";
+    const reference::Side turn_side = side(road);
+    const double angle = road.number("turn_angle_deg", 1.0, 179.0, 90.0) * kDeg;
+    if (bezier) {
+      reference::TurnSpec t;
+      t.side = turn_side;
+      t.turn_angle_rad = angle;
+      t.approach_length_m = road.number("approach_length_m", 0.0, 1e4, t.approach_length_m);
+      t.entry_leg_m = road.number("entry_leg_m", 0.5, 1e3, t.entry_leg_m);
+      t.exit_leg_m = road.number("exit_leg_m", 0.5, 1e3, t.exit_leg_m);
+      t.exit_length_m = road.number("exit_length_m", 0.0, 1e4, t.exit_length_m);
+      path = reference::makeTurn(t);
+      const reference::QuadraticBezier b = reference::turnCurve(t);
+      base.control_points = {b.p0, b.p1, b.p2};
+    } else {
+      for (const char* key : {"entry_leg_m", "exit_leg_m"}) {
+        if (road.has(key)) {
+          road.fail(key,
+                    "belongs to the Bezier turn; allowed only with shape: bezier (the "
+                    "continuous-curvature turn takes radius_m and clothoid_length_m)");
+        }
+      }
+      reference::ClothoidTurnSpec t;
+      t.side = turn_side;
+      t.turn_angle_rad = angle;
+      t.radius_m = road.number("radius_m", 1.0, 1e4, t.radius_m);
+      t.clothoid_length_m = road.number("clothoid_length_m", 0.1, 1e3, t.clothoid_length_m);
+      t.approach_length_m = road.number("approach_length_m", 0.0, 1e4, t.approach_length_m);
+      t.exit_length_m = road.number("exit_length_m", 0.0, 1e4, t.exit_length_m);
+      try {
+        path = reference::makeClothoidTurn(t);
+      } catch (const std::invalid_argument& e) {
+        rethrowAsField(e, file, "road",
+                       {{"clothoid_length_m", "clothoid_length_m"}, {"radius_m", "radius_m"}});
+      }
+    }
   } else {
     // A CSV centre line, or an OpenDRIVE lane's centre sampled into the same points.
     reference::CsvRoadOptions o;
@@ -428,8 +508,24 @@ reference::SpeedProfile readSpeedProfile(YamlMap& speed, const std::string& prof
                                          double v_cruise, const reference::Path& path,
                                          const std::vector<double>& limit_s,
                                          const std::vector<double>& limit_v,
-                                         const std::string& file) {
+                                         const std::string& file, const InitialStart& start) {
   reference::SpeedProfile profile = reference::SpeedProfile::constant(v_cruise);
+  if (profile_kind != "road") {
+    for (const char* key : {"stop_at_end", "stop_line_s_m"}) {
+      if (speed.has(key)) speed.fail(key, "needs speed.profile: road");
+    }
+  }
+  if (profile_kind == "constant" && start.has_speed && start.speed_mps != v_cruise) {
+    // From the initial speed to speed_mps by the S-curve of eq. 4.4-4.6, then constant.
+    const double a_max = speed.number("max_accel_mps2", 0.01, 10.0, 1.0);
+    const double j_max = speed.number("max_jerk_mps3", 0.01, 100.0, 0.5);
+    return reference::speedChangeProfile(start.s_m, start.speed_mps, v_cruise, a_max, j_max);
+  }
+  if (profile_kind == "curve" && start.has_speed && start.speed_mps != v_cruise) {
+    speed.fail("profile",
+               "= 'curve' starts at speed_mps; initial.speed_mps must equal it (or use "
+               "profile: road)");
+  }
   if (profile_kind == "curve") {
     reference::CurveSpeedSpec cs;
     cs.v_cruise_mps = v_cruise;
@@ -438,10 +534,25 @@ reference::SpeedProfile readSpeedProfile(YamlMap& speed, const std::string& prof
     cs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, cs.jerk_max_mps3);
     if (path.manoeuvreBegin() < 0.0)
       speed.fail("profile", "= 'curve' needs a road with a curve (type: turn)");
+    if (cs.v_curve_mps < v_cruise && cs.a_max_mps2 > 0.0 && cs.jerk_max_mps3 > 0.0) {
+      const double need =
+          reference::speedChangeDistance(v_cruise, cs.v_curve_mps, cs.a_max_mps2, cs.jerk_max_mps3);
+      if (need > path.manoeuvreBegin() + 1e-9) {
+        speed.fail("curve_speed_mps",
+                   "= " + std::to_string(cs.v_curve_mps) + ": the slow-down from " +
+                       std::to_string(v_cruise) + " m/s needs " + std::to_string(need) +
+                       " m before the curve, the approach (road.approach_length_m) is " +
+                       std::to_string(path.manoeuvreBegin()) + " m; allowed: a longer approach");
+      }
+    }
     try {
       profile = reference::curveSpeedProfile(path, cs);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(file + ": field 'speed' (profile: curve): " + e.what());
+      rethrowAsField(e, file, "speed",
+                     {{"v_curve_mps", "curve_speed_mps"},
+                      {"v_cruise_mps", "speed_mps"},
+                      {"a_max_mps2", "max_accel_mps2"},
+                      {"jerk_max_mps3", "max_jerk_mps3"}});
     }
   } else if (profile_kind == "road") {
     reference::RoadSpeedSpec rs;
@@ -452,7 +563,38 @@ reference::SpeedProfile readSpeedProfile(YamlMap& speed, const std::string& prof
     rs.decel_max_mps2 = speed.number("max_decel_mps2", 0.01, 10.0, rs.decel_max_mps2);
     rs.jerk_max_mps3 = speed.number("max_jerk_mps3", 0.01, 100.0, rs.jerk_max_mps3);
     rs.min_speed_mps = speed.number("min_speed_mps", 0.1, 60.0, rs.min_speed_mps);
+    if (rs.min_speed_mps > rs.speed_limit_mps) {
+      speed.fail("min_speed_mps", "= " + std::to_string(rs.min_speed_mps) +
+                                      " is above speed.speed_limit_mps; allowed: up to it");
+    }
     rs.start_speed_mps = speed.number("start_speed_mps", -1.0, 60.0, rs.start_speed_mps);
+    if (start.has_speed) {
+      if (speed.has("start_speed_mps")) {
+        speed.fail("start_speed_mps", "and initial.speed_mps are both given; allowed: one of them");
+      }
+      rs.start_speed_mps = start.speed_mps;
+    }
+    if (rs.start_speed_mps > rs.speed_limit_mps) {
+      speed.fail("start_speed_mps",
+                 "= " + std::to_string(rs.start_speed_mps) +
+                     " is above speed.speed_limit_mps; allowed: 0 (standstill) up to the limit, "
+                     "or < 0 for the limit (also for initial.speed_mps)");
+    }
+    rs.start_s_m = start.s_m;
+    const bool stop_at_end = speed.boolean("stop_at_end", false);
+    if (speed.has("stop_line_s_m")) {
+      if (stop_at_end) {
+        speed.fail("stop_line_s_m", "and speed.stop_at_end: true are both given; allowed: one");
+      }
+      rs.stop_s_m = speed.number("stop_line_s_m", 0.0, path.length());
+      if (!(rs.stop_s_m > start.s_m)) {
+        speed.fail("stop_line_s_m", "= " + std::to_string(rs.stop_s_m) +
+                                        " is not after the start (initial.s_m = " +
+                                        std::to_string(start.s_m) + " m); allowed: beyond it");
+      }
+    } else if (stop_at_end) {
+      rs.stop_s_m = path.length();
+    }
     if (!limit_v.empty()) {  // the CSV's own speed-limit column, when it has one
       rs.limit_s_m = limit_s;
       rs.limit_mps = limit_v;
@@ -460,7 +602,16 @@ reference::SpeedProfile readSpeedProfile(YamlMap& speed, const std::string& prof
     try {
       profile = reference::roadSpeedProfile(path, rs);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(file + ": field 'speed' (profile: road): " + e.what());
+      rethrowAsField(e, file, "speed",
+                     {{"speed_limit_mps", "speed_limit_mps"},
+                      {"lateral_accel_max_mps2", "max_lateral_accel_mps2"},
+                      {"accel_max_mps2", "max_accel_mps2"},
+                      {"decel_max_mps2", "max_decel_mps2"},
+                      {"jerk_max_mps3", "max_jerk_mps3"},
+                      {"min_speed_mps", "min_speed_mps"},
+                      {"start_speed_mps", "start_speed_mps"},
+                      {"stop_s_m", "stop_line_s_m"},
+                      {"start_s_m", "initial.s_m"}});
     }
   }
   return profile;
@@ -509,7 +660,8 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
   if (auto c = root.optionalMap("controller")) readController(*c, spec.controller);
   if (ov.horizon > 0) spec.controller.horizon = ov.horizon;
   std::vector<bool> on_road;
-  readRunSettings(root, spec, on_road);
+  InitialStart start;
+  readRunSettings(root, spec, on_road, start);
 
   // Speed first: a lane change's geometry depends on it.
   YamlMap speed = root.map("speed");
@@ -519,21 +671,27 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
 
   std::vector<double> limit_s, limit_v;
   const reference::Path path = readRoad(root, node, file, v_cruise, base, limit_s, limit_v);
+  if (!(start.s_m < path.length())) {
+    throw std::invalid_argument(file + ": field 'initial.s_m' = " + std::to_string(start.s_m) +
+                                " is not allowed; allowed: [0, " + std::to_string(path.length()) +
+                                ") m (the road's length)");
+  }
   // Vehicles `along: road` follow the run's own road geometry (arc length, not time).
   const auto road = std::make_shared<const reference::Path>(path);
   for (std::size_t i = 0; i < spec.vehicles.size(); ++i)
     if (on_road[i]) spec.vehicles[i].road = road;
 
   const reference::SpeedProfile profile =
-      readSpeedProfile(speed, profile_kind, v_cruise, path, limit_s, limit_v, file);
+      readSpeedProfile(speed, profile_kind, v_cruise, path, limit_s, limit_v, file, start);
   speed.finish();
 
-  const reference::ReferenceOptions ro = readReferenceOptions(root, spec.controller.dt_s);
+  reference::ReferenceOptions ro = readReferenceOptions(root, spec.controller.dt_s);
+  ro.start_s_m = start.s_m;
   // duration_s: a number, or `auto` = the time to drive the whole road.
   if (node["duration_s"] && node["duration_s"].IsScalar() &&
       node["duration_s"].Scalar() == "auto") {
     root.string("duration_s");
-    spec.duration_s = std::floor(traverseTime(path, profile) / ro.dt_s) * ro.dt_s;
+    spec.duration_s = std::floor(traverseTime(path, profile, start.s_m) / ro.dt_s) * ro.dt_s;
   } else {
     spec.duration_s = root.number("duration_s", 0.05, 3600.0);
   }
@@ -553,6 +711,15 @@ std::vector<ScenarioRun> resolve(const YAML::Node& node, const std::string& file
         spec.duration_s, spec.controller.horizon);
     r.spec.name =
         ov.name_prefix + scenario + (variant.empty() ? "" : "/" + variant) + "/" + sim::toString(p);
+    // The plant starts from the reference (issue 11 item 5): refuse a start no truck can have.
+    const std::string problem = sim::initialStateProblem(
+        sim::initialState(r.trajectory, r.spec), r.vehicle, r.spec.controller.steer_max_rad);
+    if (!problem.empty()) {
+      throw std::invalid_argument(
+          file + ": field 'initial': the plant's initial state, built from the reference at s = " +
+          std::to_string(start.s_m) + " m of the road, is not physical: " + problem +
+          " (a kink or a curvature spike where the road starts?)");
+    }
     runs.push_back(std::move(r));
   }
   return runs;

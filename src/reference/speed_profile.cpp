@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -70,6 +71,10 @@ void appendSCurve(double s0, double v0, double v1, double a_max, double j_max,
 }  // namespace
 
 SpeedProfile SpeedProfile::constant(double v_mps) {
+  if (!(v_mps > 0.0 && std::isfinite(v_mps))) {
+    throw std::invalid_argument("SpeedProfile::constant: v_mps = " + std::to_string(v_mps) +
+                                " is not allowed; allowed: > 0");
+  }
   return SpeedProfile({0.0}, {v_mps}, {0.0});
 }
 
@@ -80,10 +85,11 @@ SpeedProfile::SpeedProfile(std::vector<double> s_m, std::vector<double> v_mps,
     throw std::invalid_argument("SpeedProfile: s_m, v_mps and a_mps2 need the same size >= 1");
   }
   for (std::size_t k = 0; k < s_.size(); ++k) {
-    if (!std::isfinite(s_[k]) || !(v_[k] > 0.0 && std::isfinite(v_[k])) || !std::isfinite(a_[k])) {
+    if (!std::isfinite(s_[k]) || !(v_[k] >= 0.0 && std::isfinite(v_[k])) || !std::isfinite(a_[k])) {
       throw std::invalid_argument("SpeedProfile: knot " + std::to_string(k) +
-                                  " needs finite s, a and v > 0");
+                                  " needs finite s, a and v >= 0");
     }
+    if (v_[k] == 0.0) standstill_ = true;
     if (k > 0 && !(s_[k] > s_[k - 1])) {
       throw std::invalid_argument("SpeedProfile: s_m not strictly increasing at knot " +
                                   std::to_string(k));
@@ -110,6 +116,84 @@ double SpeedProfile::acceleration(double s_m) const noexcept {
   if (s_m == s_.front()) return a_.front();
   if (s_m == s_.back()) return a_.back();
   return interpolate(a_, s_m, 0.0, false);
+}
+
+namespace {
+
+// One knot interval as motion with constant jerk: s(tau) = v0 tau + a0 tau^2 / 2 + j tau^3 / 6,
+// j = (a1 - a0) / T, with its duration T from ds = v0 T + (2 a0 + a1) T^2 / 6 (exact for the
+// S-curves' knots: constant jerk between them); T = 2 ds / (v0 + v1) (constant acceleration)
+// where the knots' accelerations do not give a positive root. +inf when the interval is never
+// left (v0 = v1 = 0).
+struct Interval {
+  double v0, a0, jerk, duration;
+  double distance(double tau) const noexcept {
+    return tau * (v0 + tau * (0.5 * a0 + tau * jerk / 6.0));
+  }
+  // The time at which `d` (in [0, ds]) is reached: Newton on distance(tau) = d.
+  double timeAt(double d, double ds) const noexcept {
+    double tau = duration * d / ds;
+    for (int it = 0; it < 50; ++it) {
+      const double speed = v0 + tau * (a0 + 0.5 * jerk * tau);
+      if (!(speed > 1e-12)) break;
+      const double step = (distance(tau) - d) / speed;
+      tau = std::clamp(tau - step, 0.0, duration);
+      if (std::abs(step) < 1e-15 * (1.0 + duration)) break;
+    }
+    return tau;
+  }
+};
+
+Interval interval(double ds, double v0, double v1, double a0, double a1) noexcept {
+  const double c2 = (2.0 * a0 + a1) / 6.0;
+  double t = -1.0;
+  if (std::abs(c2) * ds > 1e-14 * std::max(v0 * v0, 1e-300)) {
+    const double disc = v0 * v0 + 4.0 * c2 * ds;
+    if (disc >= 0.0) t = 2.0 * ds / (v0 + std::sqrt(disc));  // the root nearest 0, stable form
+  } else if (v0 > 0.0) {
+    t = ds / v0;
+  }
+  const double t_acc = 2.0 * ds / (v0 + v1);
+  // The knots' accelerations are the profile's own; when they do not fit the speeds (the
+  // cubic's speed at the end off by more than 10 %), time by constant acceleration instead.
+  if (t > 0.0 && std::isfinite(t)) {
+    const double v_end = v0 + 0.5 * (a0 + a1) * t;
+    if (std::abs(v_end - v1) <= 0.1 * std::max(v1, v0) + 1e-9) {
+      return {v0, a0, (a1 - a0) / t, t};
+    }
+  }
+  if (!std::isfinite(t_acc)) return {0.0, 0.0, 0.0, std::numeric_limits<double>::infinity()};
+  return {v0, (v1 - v0) / t_acc, 0.0, t_acc};
+}
+
+}  // namespace
+
+double SpeedProfile::advance(double s_m, double dt_s) const noexcept {
+  double s = s_m, left = dt_s;
+  if (s < s_.front()) {  // before the first knot: its speed
+    if (!(v_.front() > 0.0)) return s;
+    const double to = (s_.front() - s) / v_.front();
+    if (to >= left) return s + v_.front() * left;
+    left -= to;
+    s = s_.front();
+  }
+  auto it = std::upper_bound(s_.begin(), s_.end(), s);
+  std::size_t k = static_cast<std::size_t>(it - s_.begin());  // s_[k-1] <= s < s_[k]
+  while (left > 0.0) {
+    if (k >= s_.size()) return s + v_.back() * left;  // past the last knot
+    const double ds = s_[k] - s_[k - 1];
+    const Interval in = interval(ds, v_[k - 1], v_[k], a_[k - 1], a_[k]);
+    if (!std::isfinite(in.duration)) return s;  // at rest for good
+    const double tau0 = s > s_[k - 1] ? in.timeAt(s - s_[k - 1], ds) : 0.0;
+    if (tau0 + left < in.duration) {
+      return std::clamp(s_[k - 1] + in.distance(tau0 + left), s, s_[k]);
+    }
+    left -= in.duration - tau0;
+    s = s_[k];
+    if (v_[k] == 0.0 && v_[k - 1] > 0.0) return s;  // stopped
+    ++k;
+  }
+  return s;
 }
 
 void CurveSpeedSpec::validate() const {
@@ -213,17 +297,114 @@ void RoadSpeedSpec::validate() const {
   if (!(min_speed_mps > 0.0 && min_speed_mps <= speed_limit_mps)) {
     bad(w, "min_speed_mps", min_speed_mps, "(0, speed_limit_mps]");
   }
-  if (!std::isfinite(start_speed_mps) || start_speed_mps == 0.0) {
-    bad(w, "start_speed_mps", start_speed_mps, "> 0, or < 0 for the limit");
+  if (!std::isfinite(start_speed_mps) || start_speed_mps > speed_limit_mps) {
+    bad(w, "start_speed_mps", start_speed_mps,
+        "0 (standstill) up to speed_limit_mps, or < 0 for the limit");
   }
   if (!std::isfinite(end_speed_mps) || end_speed_mps == 0.0) {
     bad(w, "end_speed_mps", end_speed_mps, "> 0, or < 0 for free");
   }
   if (!(grid_step_m > 0.0 && grid_step_m <= 10.0)) bad(w, "grid_step_m", grid_step_m, "(0, 10]");
+  if (!(start_s_m >= 0.0 && std::isfinite(start_s_m))) bad(w, "start_s_m", start_s_m, ">= 0");
+  if (!std::isfinite(stop_s_m) || stop_s_m == 0.0) {
+    bad(w, "stop_s_m", stop_s_m, "> 0 (the arc length of the stop), or < 0 for none");
+  }
 }
+
+SpeedProfile speedChangeProfile(double s0_m, double v0_mps, double v1_mps, double a_max_mps2,
+                                double jerk_max_mps3) {
+  const char* w = "speedChangeProfile";
+  if (!std::isfinite(s0_m)) bad(w, "s0_m", s0_m, "finite");
+  if (!(v0_mps >= 0.0 && v0_mps < 100.0)) bad(w, "v0_mps", v0_mps, "[0, 100)");
+  if (!(v1_mps >= 0.0 && v1_mps < 100.0)) bad(w, "v1_mps", v1_mps, "[0, 100)");
+  if (!(a_max_mps2 > 0.0 && a_max_mps2 < 100.0)) bad(w, "a_max_mps2", a_max_mps2, "(0, 100)");
+  if (!(jerk_max_mps3 > 0.0 && jerk_max_mps3 < 100.0)) {
+    bad(w, "jerk_max_mps3", jerk_max_mps3, "(0, 100)");
+  }
+  std::vector<double> s{s0_m}, v{v0_mps}, a{0.0};
+  appendSCurve(s0_m, v0_mps, v1_mps, a_max_mps2, jerk_max_mps3, s, v, a);
+  std::vector<double> s2, v2, a2;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!s2.empty() && !(s[k] > s2.back() + 1e-12)) continue;
+    s2.push_back(s[k]);
+    v2.push_back(v[k]);
+    a2.push_back(a[k]);
+  }
+  return SpeedProfile(std::move(s2), std::move(v2), std::move(a2));
+}
+
+namespace {
+
+// Steps 1-3 of roadSpeedProfile (the profile without a launch from rest or a stop).
+SpeedProfile roadProfileCore(const Path& path, const RoadSpeedSpec& spec);
+
+// The S-curve from rest to v_top from s = 0, as knots (s, v, a), starting with (0, 0, 0).
+SpeedProfile launchCurve(double v_top, double a_max, double j_max) {
+  return speedChangeProfile(0.0, 0.0, v_top, a_max, j_max);
+}
+
+}  // namespace
 
 SpeedProfile roadSpeedProfile(const Path& path, const RoadSpeedSpec& spec) {
   spec.validate();
+  if (spec.stop_s_m > path.length() + 1e-9) {
+    bad("RoadSpeedSpec", "stop_s_m", spec.stop_s_m, "<= the road's length");
+  }
+  if (spec.start_s_m >= path.length()) {
+    bad("RoadSpeedSpec", "start_s_m", spec.start_s_m, "< the road's length");
+  }
+  if (spec.stop_s_m > 0.0 && !(spec.stop_s_m > spec.start_s_m)) {
+    bad("RoadSpeedSpec", "stop_s_m", spec.stop_s_m, "> start_s_m");
+  }
+  const bool launch = spec.start_speed_mps == 0.0, stop = spec.stop_s_m > 0.0;
+  if (!launch && !stop) return roadProfileCore(path, spec);
+  RoadSpeedSpec core_spec = spec;
+  if (launch) core_spec.start_speed_mps = -1.0;
+  const SpeedProfile core = roadProfileCore(path, core_spec);
+  const double v_top = *std::max_element(core.knotV().begin(), core.knotV().end());
+  const SpeedProfile up = launchCurve(v_top, spec.accel_max_mps2, spec.jerk_max_mps3);
+  const SpeedProfile down = launchCurve(v_top, spec.decel_max_mps2, spec.jerk_max_mps3);
+  const double stop_s = stop ? spec.stop_s_m : 0.0, s0 = spec.start_s_m;
+  // The knots: the core's grid, the launch's and the (mirrored) stop's samples.
+  std::vector<double> knots = core.knotS();
+  if (launch) {
+    for (double d : up.knotS()) knots.push_back(s0 + d);
+  }
+  if (stop) {
+    for (double d : down.knotS()) knots.push_back(stop_s - d);
+    knots.push_back(stop_s);
+  }
+  std::sort(knots.begin(), knots.end());
+  std::vector<double> s, v, a;
+  for (double x : knots) {
+    if (x < 0.0 || x > path.length() || (!s.empty() && !(x > s.back() + 1e-9))) continue;
+    double vk = core.speed(x), ak = core.acceleration(x);
+    if (launch) {
+      const double d = x - s0;
+      const double vl = d > 0.0 ? up.speed(d) : 0.0;
+      if (vl < vk) {
+        vk = vl;
+        ak = d >= 0.0 && d < up.knotS().back() ? up.acceleration(d) : 0.0;
+      }
+    }
+    if (stop) {
+      const double d = stop_s - x;
+      const double vs = d > 0.0 ? down.speed(d) : 0.0;
+      if (vs < vk) {
+        vk = vs;
+        ak = d > 0.0 && d < down.knotS().back() ? -down.acceleration(d) : 0.0;
+      }
+    }
+    s.push_back(x);
+    v.push_back(vk);
+    a.push_back(ak);
+  }
+  return SpeedProfile(std::move(s), std::move(v), std::move(a));
+}
+
+namespace {
+
+SpeedProfile roadProfileCore(const Path& path, const RoadSpeedSpec& spec) {
   const double length = path.length();
   const int m = std::max(1, static_cast<int>(std::ceil(length / spec.grid_step_m)));
   const double ds = length > 0.0 ? length / m : spec.grid_step_m;
@@ -252,9 +433,12 @@ SpeedProfile roadSpeedProfile(const Path& path, const RoadSpeedSpec& spec) {
   std::vector<double> e = cap;
   if (spec.end_speed_mps > 0.0) e[m] = std::min(e[m], spec.end_speed_mps * spec.end_speed_mps);
   for (int k = m - 1; k >= 0; --k) e[k] = std::min(e[k], e[k + 1] + 2.0 * spec.decel_max_mps2 * ds);
+  // The start: at s = 0 unless the run starts further along (start_s_m).
+  const int k0 = std::clamp(static_cast<int>(std::lround(spec.start_s_m / ds)), 0, m);
   if (spec.start_speed_mps > 0.0)
-    e[0] = std::min(e[0], spec.start_speed_mps * spec.start_speed_mps);
-  for (int k = 0; k < m; ++k) e[k + 1] = std::min(e[k + 1], e[k] + 2.0 * spec.accel_max_mps2 * ds);
+    e[k0] = std::min(e[k0], spec.start_speed_mps * spec.start_speed_mps);
+  for (int k = 0; k < k0; ++k) e[k] = e[k0];
+  for (int k = k0; k < m; ++k) e[k + 1] = std::min(e[k + 1], e[k] + 2.0 * spec.accel_max_mps2 * ds);
 
   // 3. Erosion then moving average over +-W (ends extended by their values).
   const double v_max = std::sqrt(*std::max_element(e.begin(), e.end()));
@@ -283,5 +467,7 @@ SpeedProfile roadSpeedProfile(const Path& path, const RoadSpeedSpec& spec) {
   }
   return SpeedProfile(std::move(s), std::move(v), std::move(a));
 }
+
+}  // namespace
 
 }  // namespace truckmpc::reference

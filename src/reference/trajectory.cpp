@@ -66,6 +66,9 @@ Input Trajectory::input(int i) const noexcept {
 }
 
 namespace {
+// A waypoint step below this is standstill for the steering reference [m].
+constexpr double kStandstillStepM = 1e-6;
+
 // The reference's speed at arc length s, linear between its waypoints (held past the ends).
 double speedAt(const Trajectory& ref, double s) noexcept {
   const auto& sm = ref.s_m;
@@ -149,7 +152,10 @@ Trajectory makeTrajectory(const Path& path, const SpeedProfile& profile,
   std::vector<PathPoint> p(n + 2);
   s[0] = options.start_s_m;
   for (int j = 0; j < n + 2; ++j) {
-    if (j > 0) s[j] = s[j - 1] + v[j - 1] * dt;
+    // Eq. 4.3, except for a profile with a standstill, which eq. 4.3 never leaves (v = 0).
+    if (j > 0) {
+      s[j] = profile.hasStandstill() ? profile.advance(s[j - 1], dt) : s[j - 1] + v[j - 1] * dt;
+    }
     v[j] = profile.speed(s[j]);
     p[j] = path.at(s[j]);
   }
@@ -183,11 +189,13 @@ Trajectory makeTrajectory(const Path& path, const SpeedProfile& profile,
     zi[kVy] = 0.0;
     zi[kYawRate] = dpsi / dt;  // eq. 4.8
     ui[kAccel] = profile.acceleration(s[i]);
-    ui[kSteer] = std::atan(L * dpsi / (v[i] * dt));  // eq. 4.10
+    // At (or next to) standstill the waypoints do not move: the path's own curvature.
+    const bool moving = v[i] * dt > kStandstillStepM;
+    const double kappa = moving ? dpsi / (v[i] * dt) : p[i].curvature_1pm;
+    ui[kSteer] = moving ? std::atan(L * dpsi / (v[i] * dt)) : std::atan(L * kappa);  // eq. 4.10
     if (options.steering == SteeringReference::kDynamicSteadyState) {
-      const double kappa = dpsi / (v[i] * dt);
       zi[kVy] = (c.lr_m - t.rear_side_slip_coeff_s2_m * v[i] * v[i]) * v[i] * kappa;
-      zi[kPsi] -= std::atan(zi[kVy] / v[i]);
+      if (v[i] > 0.0) zi[kPsi] -= std::atan(zi[kVy] / v[i]);
       ui[kSteer] = std::atan((L + t.understeer_gradient_rad_s2_m * v[i] * v[i]) * kappa);
     }
     t.s_m[i] = s[i];

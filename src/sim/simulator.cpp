@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "sim/detail/estimator.hpp"
@@ -59,6 +60,8 @@ void RunSpec::validate() const {
           "odometry_std_mps", odometry_std_mps, "[0, 5] m/s");
   require(std::isfinite(initial_lateral_offset_m) && std::abs(initial_lateral_offset_m) <= 20.0,
           "initial_lateral_offset_m", initial_lateral_offset_m, "[-20, 20] m");
+  require(std::isfinite(initial_heading_error_rad) && std::abs(initial_heading_error_rad) <= kPi,
+          "initial_heading_error_rad", initial_heading_error_rad, "[-pi, pi] rad");
   for (const auto& v : vehicles) {
     const std::string f = "vehicles." + v.name;
     require(std::isfinite(v.x_m), f + ".x_m", v.x_m, "a finite number");
@@ -293,6 +296,34 @@ constexpr double kHeldBackAccelMarginMps2 = 0.1;
 
 }  // namespace
 
+State initialState(const reference::Trajectory& ref, const RunSpec& spec) noexcept {
+  if (ref.z.empty()) return State::Zero();
+  State z0 = ref.z[0];
+  z0[kX] -= spec.initial_lateral_offset_m * std::sin(z0[kPsi]);
+  z0[kY] += spec.initial_lateral_offset_m * std::cos(z0[kPsi]);
+  z0[kPsi] += spec.initial_heading_error_rad;
+  return z0;
+}
+
+std::string initialStateProblem(const State& z0, const vehicle::VehicleParams& params,
+                                double steer_max_rad) {
+  std::ostringstream os;
+  if (!z0.allFinite()) return "a value is not finite";
+  const double vx = z0[kVx], vy = z0[kVy], r = z0[kYawRate];
+  const double vy_max = std::max(0.5, std::tan(15.0 * kPi / 180.0) * vx);
+  const double r_max = 1.5 * vx * std::tan(steer_max_rad) / params.chassis.wheelbase() + 0.05;
+  if (!(vx >= 0.0 && vx <= 60.0)) {
+    os << "v_x = " << vx << " m/s; allowed: [0, 60] m/s";
+  } else if (std::abs(vy) > vy_max) {
+    os << "v_y = " << vy << " m/s; allowed: |v_y| <= " << vy_max
+       << " m/s (max(0.5 m/s, tan(15 deg) v_x))";
+  } else if (std::abs(r) > r_max) {
+    os << "yaw rate = " << r << " rad/s; allowed: |r| <= " << r_max
+       << " rad/s (1.5 v_x tan(delta_max) / L + 0.05)";
+  }
+  return os.str();
+}
+
 RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory& ref,
               const RunSpec& spec, const QpObserver& observer) {
   const int steps = checkedSteps(spec, ref);
@@ -305,10 +336,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
 
   mpc::MpcController controller(predictionParams(params, spec.plant, spec.prediction_tyres), cs);
   const std::unique_ptr<detail::Plant> plant = detail::makePlant(params, spec);
-  State z0 = ref.z[0];
-  z0[kX] -= spec.initial_lateral_offset_m * std::sin(z0[kPsi]);
-  z0[kY] += spec.initial_lateral_offset_m * std::cos(z0[kPsi]);
-  plant->reset(z0);
+  plant->reset(initialState(ref, spec));
 
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> noise(0.0, 1.0);

@@ -608,3 +608,117 @@ TEST(Outputs, SuiteRefusesToReplaceAFolderThatIsNotItsOutput) {
 }
 
 }  // namespace
+
+// Issue 11 item 5: every loader error of the starts, stops and manoeuvres names the file and the
+// dotted field (the start-speed error used to name "RoadSpeedSpec").
+namespace starts {
+
+std::string straightScenario(const std::string& speed, const std::string& extra) {
+  return "name: s\nplants: [four_wheel]\nduration_s: 2\nroad: {type: straight, length_m: 300}\n"
+         "speed: " +
+         speed + "\n" + extra;
+}
+
+struct BadStart {
+  const char* what;
+  std::string yaml;
+  std::vector<std::string> words;
+};
+
+TEST(Messages, StartStopAndManoeuvreErrorsNameTheFileAndDottedField) {
+  const std::string road = "{profile: road, speed_limit_mps: 10}";
+  const std::vector<BadStart> cases = {
+      {"heading error out of range",
+       straightScenario(road, "initial: {heading_error_deg: 120}"),
+       {"initial.heading_error_deg", "[-90, 90]"}},
+      {"negative initial speed",
+       straightScenario(road, "initial: {speed_mps: -1}"),
+       {"initial.speed_mps"}},
+      {"start beyond the road",
+       straightScenario(road, "initial: {s_m: 500}"),
+       {"initial.s_m", "300"}},
+      {"stop line beyond the road",
+       straightScenario("{profile: road, speed_limit_mps: 10, stop_line_s_m: 500}", ""),
+       {"speed.stop_line_s_m"}},
+      {"stop line before the start",
+       straightScenario("{profile: road, speed_limit_mps: 10, stop_line_s_m: 50}",
+                        "initial: {s_m: 100}"),
+       {"speed.stop_line_s_m", "initial.s_m"}},
+      {"two stops",
+       straightScenario(
+           "{profile: road, speed_limit_mps: 10, stop_line_s_m: 100, stop_at_end: true}", ""),
+       {"speed.stop_line_s_m", "stop_at_end"}},
+      {"stop on a constant profile",
+       straightScenario("{profile: constant, speed_mps: 10, stop_at_end: true}", ""),
+       {"speed.stop_at_end", "profile: road"}},
+      {"start speed above the limit",
+       straightScenario("{profile: road, speed_limit_mps: 10, start_speed_mps: 20}", ""),
+       {"speed.start_speed_mps", "speed_limit_mps"}},
+      {"minimum speed above the limit",
+       straightScenario("{profile: road, speed_limit_mps: 10, min_speed_mps: 20}", ""),
+       {"speed.min_speed_mps"}},
+      {"initial speed and start speed",
+       straightScenario("{profile: road, speed_limit_mps: 10, start_speed_mps: 5}",
+                        "initial: {speed_mps: 0}"),
+       {"speed.start_speed_mps", "initial.speed_mps"}},
+      {"curve profile from another speed",
+       "name: s\nplants: [four_wheel]\nduration_s: 2\nroad: {type: turn}\n"
+       "speed: {profile: curve, speed_mps: 10}\ninitial: {speed_mps: 0}\n",
+       {"speed.profile", "initial.speed_mps"}},
+      {"clothoids longer than the turn",
+       "name: s\nplants: [four_wheel]\nduration_s: 2\n"
+       "road: {type: turn, radius_m: 10, clothoid_length_m: 20}\nspeed: {profile: constant}\n",
+       {"road.clothoid_length_m"}},
+      {"Bezier parameter on a continuous-curvature lane change",
+       "name: s\nplants: [four_wheel]\nduration_s: 2\nroad: {type: lane_change, c: 0.5}\nspeed: "
+       "{profile: constant}\n",
+       {"road.c", "shape: bezier"}},
+      {"Bezier legs on a continuous-curvature turn",
+       "name: s\nplants: [four_wheel]\nduration_s: 2\nroad: {type: turn, entry_leg_m: 30}\nspeed: "
+       "{profile: constant}\n",
+       {"road.entry_leg_m", "shape: bezier"}},
+      {"unknown shape",
+       "name: s\nplants: [four_wheel]\nduration_s: 2\nroad: {type: turn, shape: spline}\nspeed: "
+       "{profile: constant}\n",
+       {"road.shape", "continuous_curvature", "bezier"}},
+      {"curve slow-down longer than the approach",
+       "name: s\nplants: [four_wheel]\nduration_s: 2\nroad: {type: turn, approach_length_m: 20}\n"
+       "speed: {profile: curve, speed_mps: 10, curve_speed_mps: 4}\n",
+       {"speed.curve_speed_mps", "road.approach_length_m"}},
+  };
+  for (const BadStart& c : cases) {
+    TempDir dir;
+    const std::string file = dir.write("start.yaml", c.yaml);
+    const Outcome o = cli(dir, "run " + q(file) + " --out " + q(dir / "out"));
+    SCOPED_TRACE(c.what);
+    std::vector<std::string> words = c.words;
+    words.push_back("start.yaml");
+    expectRejected(o, words);
+    EXPECT_EQ(o.err.find("Spec"), std::string::npos) << o.err;  // no library struct names
+    EXPECT_FALSE(fs::exists(dir / "out")) << "nothing half-written";
+  }
+}
+
+}  // namespace starts
+
+namespace starts {
+
+// A road whose first point is off at 80 deg from the rest: its smoothed start curves so sharply
+// that the reference's steady state at 10 m/s has v_y = -6 m/s. Before issue 11 the plant was
+// started there unchecked (the issue's v_y = -14.9 m/s); now it is refused, naming the field.
+TEST(Messages, UnphysicalInitialStateFromAKinkedRoadIsRefused) {
+  TempDir dir;
+  std::string csv = "x_m,y_m\n0,0\n0.3,1.7\n";
+  for (int i = 1; i < 200; ++i) csv += std::to_string(0.3 + 2.0 * i) + ",1.7\n";
+  dir.write("kink.csv", csv);
+  const std::string file =
+      dir.write("kink.yaml",
+                "name: kink\nplants: [four_wheel]\nduration_s: 5\n"
+                "road: {type: csv, file: kink.csv, noise_std_m: 0.01, max_curvature_1pm: 0}\n"
+                "speed: {profile: constant, speed_mps: 10}\n");
+  const Outcome o = cli(dir, "run " + q(file) + " --out " + q(dir / "out"));
+  expectRejected(o, {"kink.yaml", "'initial'", "v_y = ", "not physical"});
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace starts

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -55,6 +56,8 @@ TEST(ShippedScenarios, EveryFileLoadsWithTheExpectedRuns) {
       {"cut_in", 2},
       {"follow_in_curve", 2},
       {"opendrive_roads", 5},
+      {"starts_and_stops", 6},
+      {"continuous_curvature", 3},
   };
   std::set<std::string> on_disk;
   for (const auto& e : fs::directory_iterator(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios")) {
@@ -488,6 +491,54 @@ TEST(OpenDriveRoad, BadFieldsNameTheScenarioAndTheField) {
   expectRejected(with("  road: 2\n  lane: 1\n  ds_m: 0\n"), {"road.ds_m"});
   expectRejected(with("  road: 2\n  lane: -3\n"), {"lane -3 is of type 'border'"});
   expectRejected(with("  road: 2\n  lane: -9\n"), {"has no lane -9"});
+}
+
+// Issue 11 items 4-5: the new keys take effect.
+TEST(ScenarioFile, InitialHeadingSpeedAndStartAlongTheRoad) {
+  TempDir dir;
+  const std::string file = dir.write("start.yaml", R"(name: start
+plants: [four_wheel]
+duration_s: 5
+road: {type: straight, length_m: 300}
+speed: {profile: road, speed_limit_mps: 10, stop_at_end: true}
+initial: {heading_error_deg: 30, speed_mps: 0, s_m: 40}
+)");
+  const ScenarioFile f = loadScenarioFile(file);
+  ASSERT_EQ(f.runs.size(), 1u);
+  const ScenarioRun& r = f.runs.front();
+  EXPECT_NEAR(r.spec.initial_heading_error_rad, 30.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_EQ(r.trajectory.z[0][kVx], 0.0);
+  EXPECT_NEAR(r.trajectory.s_m[0], 40.0, 1e-12);
+  EXPECT_NEAR(r.trajectory.z[0][kX], 40.0, 1e-12);
+  EXPECT_GT(r.trajectory.s_m.back(), 40.0);  // it drives off
+  const State z0 = sim::initialState(r.trajectory, r.spec);
+  EXPECT_NEAR(z0[kPsi], 30.0 * std::numbers::pi / 180.0, 1e-12);
+}
+
+TEST(ScenarioFile, ManoeuvresDefaultToContinuousCurvatureAndKeepBezierOnRequest) {
+  TempDir dir;
+  for (const char* type : {"lane_change", "turn"}) {
+    SCOPED_TRACE(type);
+    const std::string head =
+        std::string("name: m\nplants: [four_wheel]\nduration_s: 5\n") + "road: {type: " + type;
+    const std::string speed = "speed: {profile: constant}\n";
+    const ScenarioFile smooth = loadScenarioFile(dir.write("smooth.yaml", head + "}\n" + speed));
+    const ScenarioFile bezier =
+        loadScenarioFile(dir.write("bezier.yaml", head + ", shape: bezier}\n" + speed));
+    EXPECT_TRUE(smooth.runs.front().control_points.empty());
+    EXPECT_FALSE(bezier.runs.front().control_points.empty());
+    // Curvature across every join of the path's pieces: continuous, or the Bezier's steps.
+    auto jump = [](const reference::Path& p) {
+      double j = 0.0;
+      for (std::size_t k = 1; k + 1 < p.pieceStarts().size(); ++k) {
+        const double s = p.pieceStarts()[k];
+        j = std::max(j, std::abs(p.at(s + 1e-7).curvature_1pm - p.at(s - 1e-7).curvature_1pm));
+      }
+      return j;
+    };
+    EXPECT_LT(jump(smooth.runs.front().path), 1e-8);
+    EXPECT_GT(jump(bezier.runs.front().path), 1e-3);
+  }
 }
 
 }  // namespace

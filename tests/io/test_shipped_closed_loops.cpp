@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "truckmpc/io/scenario_file.hpp"
 
@@ -109,6 +110,61 @@ TEST(ShippedClosedLoopFourWheel, LaneChangeIntoTrafficKeepsTheSafeDistanceAndThe
   if (m.max_lateral_accel_mps2 > kLateralAccelLimitMps2) {
     GTEST_SKIP() << "known miss: max |a_y| " << m.max_lateral_accel_mps2 << " m/s^2 > "
                  << kLateralAccelLimitMps2 << " m/s^2 (plant truth; the report's a_y target)";
+  }
+}
+
+// Issue 11 items 4-6: the continuous-curvature lane change and the starts and stops, closed loop
+// on the four-wheel plant, against the issue's targets and plant truth.
+FourWheelRun runVariant(const std::string& scenario, const std::string& variant) {
+  ScenarioOverrides ov;
+  ov.plants = {sim::PlantKind::kFourWheel};
+  ov.variant = variant;
+  ScenarioFile f =
+      loadScenarioFile(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios/" + scenario + ".yaml", ov);
+  EXPECT_EQ(f.runs.size(), 1u);
+  FourWheelRun r{f.runs.front(), {}};
+  r.result = sim::run(r.run.vehicle, r.run.trajectory, r.run.spec);
+  return r;
+}
+
+TEST(ShippedClosedLoopFourWheel, ContinuousCurvatureLaneChangeAt10And25mps) {
+  for (const char* v : {"lane_change_10mps", "lane_change_25mps"}) {
+    const FourWheelRun r = runVariant("continuous_curvature", v);
+    const sim::RunMetrics& m = r.result.metrics;
+    EXPECT_EQ(m.qp_failures, 0) << v;
+    EXPECT_LE(m.all.lateral_max_m, 0.010) << v;                        // issue 11 target
+    EXPECT_LE(m.max_lateral_accel_mps2, kLateralAccelLimitMps2) << v;  // every plant step
+    expectAyIsPlantStepTruth(r.result);
+    EXPECT_NEAR(r.result.trace.back().z[kY], 3.5, 0.010) << v;  // in the left lane
+  }
+}
+
+TEST(ShippedClosedLoopFourWheel, StandstillStartReaches10mpsWithin15s) {
+  const FourWheelRun r = runVariant("starts_and_stops", "standstill_start");
+  const sim::RunMetrics& m = r.result.metrics;
+  double t_reach = INFINITY;
+  for (const auto& row : r.result.trace) {
+    if (row.z[kVx] >= 9.9) {
+      t_reach = row.t_s;
+      break;
+    }
+  }
+  EXPECT_LE(t_reach, 15.0);
+  EXPECT_EQ(r.result.trace.front().z[kVx], 0.0);  // from rest
+  EXPECT_LE(m.max_abs_long_accel_mps2, 1.0);      // plant truth, every plant step
+  EXPECT_GE(m.min_speed_mps, 0.0);                // never reversing
+  EXPECT_EQ(m.qp_failures, 0);
+}
+
+TEST(ShippedClosedLoopFourWheel, StopsAtTheEndOfTheRoadAndAtAStopLine) {
+  for (const auto& [variant, stop_x] :
+       {std::pair{"stop_at_end", 250.0}, std::pair{"stop_line", 200.0}}) {
+    const FourWheelRun r = runVariant("starts_and_stops", variant);
+    const State& end = r.result.trace.back().z;
+    EXPECT_LE(std::abs(end[kVx]), 0.1) << variant;  // at rest
+    EXPECT_NEAR(end[kX], stop_x, 0.5) << variant;   // at the stop (a straight along +X)
+    EXPECT_GE(r.result.metrics.min_speed_mps, 0.0) << variant;
+    EXPECT_EQ(r.result.metrics.qp_failures, 0) << variant;
   }
 }
 

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "truckmpc/common/data_path.hpp"
 #include "truckmpc/common/types.hpp"
@@ -105,6 +107,114 @@ TEST(SpeedProfile, RoadProfileRespectsLateralLongitudinalAndJerkLimits) {
     EXPECT_LE(pk.a_lat, spec.lateral_accel_max_mps2 * 1.002) << f;  // between grid points
     EXPECT_LE(pk.a, spec.accel_max_mps2 + 1e-9) << f;
     EXPECT_LE(pk.jerk, spec.jerk_max_mps3 * 1.05) << f;
+  }
+}
+
+// The S-curve from rest in closed form (thesis eq. 4.4-4.6 with v0 = 0): jerk J for T_a = a/J,
+// a for T_v = (v1 - a^2/J)/a, -J for T_a, then v1. Returns (s, v) at time t.
+std::pair<double, double> launchClosedForm(double t, double v1, double a, double J) {
+  const double ta = a / J, tv = (v1 - a * ta) / a;
+  const double v_a = 0.5 * J * ta * ta, s_a = J * ta * ta * ta / 6.0;
+  if (t <= ta) return {J * t * t * t / 6.0, 0.5 * J * t * t};
+  if (t <= ta + tv) {
+    const double u = t - ta;
+    return {s_a + v_a * u + 0.5 * a * u * u, v_a + a * u};
+  }
+  const double s_b = s_a + v_a * tv + 0.5 * a * tv * tv, v_b = v_a + a * tv;
+  const double u = std::min(t - ta - tv, ta);
+  const double s_c = s_b + v_b * u + 0.5 * a * u * u - J * u * u * u / 6.0;
+  const double v_c = v_b + a * u - 0.5 * J * u * u;
+  return {s_c + v1 * std::max(0.0, t - 2.0 * ta - tv), v_c};
+}
+
+TEST(SpeedProfile, StandstillStartFollowsTheSCurveInTime) {
+  const auto truck = vehicle::loadDefaultTruck();
+  const Path p = makeStraight(0.0, 0.0, 0.0, 400.0);
+  RoadSpeedSpec spec;
+  spec.speed_limit_mps = 10.0;
+  spec.accel_max_mps2 = 1.0;
+  spec.decel_max_mps2 = 1.0;
+  spec.jerk_max_mps3 = 0.5;
+  spec.start_speed_mps = 0.0;
+  const SpeedProfile v = roadSpeedProfile(p, spec);
+  EXPECT_TRUE(v.hasStandstill());
+  EXPECT_EQ(v.speed(0.0), 0.0);
+  const Trajectory t = makeTrajectory(p, v, truck, {}, 20.0, 0);
+  double worst_v = 0.0, worst_s = 0.0, t_reach = -1.0;
+  for (int i = 0; i < t.size(); ++i) {
+    const auto [s_cf, v_cf] = launchClosedForm(t.time_s[i], 10.0, 1.0, 0.5);
+    worst_v = std::max(worst_v, std::abs(t.z[i][kVx] - v_cf));
+    worst_s = std::max(worst_s, std::abs(t.s_m[i] - s_cf));
+    if (t_reach < 0.0 && t.z[i][kVx] >= 10.0 - 1e-6) t_reach = t.time_s[i];
+    EXPECT_GE(t.z[i][kVx], 0.0);
+    EXPECT_LE(std::abs(t.u[i][kAccel]), 1.0 + 1e-9);
+  }
+  std::printf(
+      "[figure] standstill start: reference at 10 m/s after %.2f s (closed form 12 s), "
+      "|v - v_cf| <= %.2e m/s, |s - s_cf| <= %.2e m\n",
+      t_reach, worst_v, worst_s);
+  // Timed exactly (constant jerk between the knots); v linear in s between knots 0.01 s apart
+  // errs by <= J dt^2 / 8 = 6.3e-6 m/s.
+  EXPECT_LT(worst_v, 1e-5);
+  EXPECT_LT(worst_s, 1e-4);
+  EXPECT_NEAR(t_reach, 12.0, 0.05 + 1e-9);  // 10/a + a/J, within one step
+}
+
+TEST(SpeedProfile, StopAtTheEndAndAtAStopLine) {
+  const auto truck = vehicle::loadDefaultTruck();
+  const Path p = makeStraight(0.0, 0.0, 0.0, 300.0);
+  for (double stop : {300.0, 180.0}) {
+    RoadSpeedSpec spec;
+    spec.speed_limit_mps = 10.0;
+    spec.stop_s_m = stop;
+    const SpeedProfile v = roadSpeedProfile(p, spec);
+    const Trajectory t = makeTrajectory(p, v, truck, {}, 60.0, 0);
+    // The reference comes to rest exactly at the stop and stays there, never backwards.
+    EXPECT_NEAR(t.s_m.back(), stop, 1e-6) << stop;
+    EXPECT_EQ(t.z.back()[kVx], 0.0) << stop;
+    for (int i = 0; i + 1 < t.size(); ++i) {
+      EXPECT_GE(t.s_m[i + 1], t.s_m[i]) << stop;
+      EXPECT_LE(std::abs(t.u[i][kAccel]), spec.decel_max_mps2 + 1e-9) << stop;
+    }
+    // The slow-down is the S-curve 10 -> 0: it starts speedChangeDistance before the stop.
+    const double d = speedChangeDistance(10.0, 0.0, spec.decel_max_mps2, spec.jerk_max_mps3);
+    EXPECT_NEAR(v.speed(stop - d - 0.5), 10.0, 1e-9) << stop;
+    EXPECT_LT(v.speed(stop - d + 1.0), 10.0) << stop;
+    const Peaks pk = peaks(t);
+    EXPECT_LE(pk.jerk, spec.jerk_max_mps3 * 1.05) << stop;
+  }
+}
+
+TEST(SpeedProfile, AdvanceIsExactForConstantAcceleration) {
+  // v^2 = 2 a s from rest: after t, s = a t^2 / 2, whatever the knot spacing.
+  const double a = 0.8;
+  std::vector<double> s, v, acc;
+  for (double x : {0.0, 0.3, 2.0, 7.0, 50.0}) {
+    s.push_back(x);
+    v.push_back(std::sqrt(2.0 * a * x));
+    acc.push_back(a);
+  }
+  const SpeedProfile prof(s, v, acc);
+  double x = 0.0;
+  for (int i = 1; i <= 100; ++i) {
+    x = prof.advance(x, 0.1);
+    const double t = 0.1 * i;
+    EXPECT_NEAR(x, std::min(50.0, 0.5 * a * t * t), 1e-9) << t;
+    if (0.5 * a * t * t > 50.0) break;
+  }
+}
+
+TEST(SpeedProfile, RoadProfileKeepsItsTimingWithoutAStandstill) {
+  // Profiles without a standstill keep eq. 4.3 (the thesis' reproduction): s_{i+1} = s_i + v_i T.
+  const auto truck = vehicle::loadDefaultTruck();
+  const Path p = makeStraight(0.0, 0.0, 0.0, 300.0);
+  RoadSpeedSpec spec;
+  spec.start_speed_mps = 3.0;
+  const SpeedProfile v = roadSpeedProfile(p, spec);
+  EXPECT_FALSE(v.hasStandstill());
+  const Trajectory t = makeTrajectory(p, v, truck, {}, 10.0, 0);
+  for (int i = 0; i + 1 < t.size(); ++i) {
+    EXPECT_DOUBLE_EQ(t.s_m[i + 1], t.s_m[i] + t.z[i][kVx] * t.dt_s);
   }
 }
 

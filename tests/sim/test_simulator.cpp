@@ -770,6 +770,53 @@ TEST(Determinism, WithoutNoiseTheSeedDoesNotMatter) {
   for (std::size_t i = 0; i < a.trace.size(); ++i) expectSameRow(a.trace[i], b.trace[i], i);
 }
 
+// Issue 11 item 5: the plant starts from the reference, moved and turned as the spec says, and a
+// start no truck can have is named.
+TEST(InitialState, IsTheReferenceMovedAndTurned) {
+  const auto truck = vehicle::loadDefaultTruck();
+  const reference::Trajectory ref =
+      reference::makeTrajectory(reference::makeStraight(0.0, 0.0, 0.4, 100.0),
+                                reference::SpeedProfile::constant(10.0), truck, {}, 1.0, 0);
+  RunSpec spec;
+  spec.initial_lateral_offset_m = 1.5;
+  spec.initial_heading_error_rad = 30.0 * std::numbers::pi / 180.0;
+  const State z0 = initialState(ref, spec);
+  // 1.5 m to the left of a path heading 0.4 rad: (-1.5 sin 0.4, 1.5 cos 0.4).
+  EXPECT_NEAR(z0[kX], -1.5 * std::sin(0.4), 1e-12);
+  EXPECT_NEAR(z0[kY], 1.5 * std::cos(0.4), 1e-12);
+  EXPECT_NEAR(z0[kPsi], 0.4 + std::numbers::pi / 6.0, 1e-12);
+  EXPECT_EQ(z0[kVx], 10.0);
+  EXPECT_EQ(initialStateProblem(z0, truck, 0.7), "");
+}
+
+TEST(InitialState, UnphysicalStartsAreNamed) {
+  const auto truck = vehicle::loadDefaultTruck();
+  State z = State::Zero();
+  z[kVx] = 10.0;
+  EXPECT_EQ(initialStateProblem(z, truck, 0.7), "");
+  State kink = z;
+  kink[kVy] = -14.9;  // what a road with a kink at its start gave (issue 11)
+  EXPECT_NE(initialStateProblem(kink, truck, 0.7).find("v_y = -14.9"), std::string::npos);
+  // tan(15 deg) * 10 = 2.68 m/s side velocity is the bound.
+  State slip = z;
+  slip[kVy] = 2.6;
+  EXPECT_EQ(initialStateProblem(slip, truck, 0.7), "");
+  slip[kVy] = 2.7;
+  EXPECT_NE(initialStateProblem(slip, truck, 0.7), "");
+  State spin = z;
+  const double r_max = 1.5 * 10.0 * std::tan(0.7) / truck.chassis.wheelbase() + 0.05;
+  spin[kYawRate] = 0.99 * r_max;
+  EXPECT_EQ(initialStateProblem(spin, truck, 0.7), "");
+  spin[kYawRate] = 1.01 * r_max;
+  EXPECT_NE(initialStateProblem(spin, truck, 0.7).find("yaw rate"), std::string::npos);
+  State nan = z;
+  nan[kX] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(initialStateProblem(nan, truck, 0.7).find("not finite"), std::string::npos);
+  State back = z;
+  back[kVx] = -0.5;
+  EXPECT_NE(initialStateProblem(back, truck, 0.7).find("v_x"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace truckmpc::sim
 

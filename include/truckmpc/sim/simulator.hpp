@@ -187,6 +187,9 @@ struct RunSpec {
   double odometry_std_mps = 0.05;  ///< odometry speed noise per axis [m/s]
   /// Start this far to the left of the path (negative: right), perpendicular to it [m].
   double initial_lateral_offset_m = 0.0;
+  /// Start with the body turned this far from the reference's heading (left positive), the
+  /// velocity in the body frame kept [rad].
+  double initial_heading_error_rad = 0.0;
   /// Other vehicles: the controller predicts them at constant velocity, or (true) is told their
   /// scripted future (perfect V2V).
   bool vehicles_prediction_scripted = false;
@@ -308,6 +311,17 @@ using QpObserver = std::function<void(int step, const qp::QpProblem& problem)>;
 /// reference) for a run: the plant's own small-slip tyre stiffness, or table 5.1.
 vehicle::VehicleParams predictionParams(const vehicle::VehicleParams& params, PlantKind plant,
                                         PredictionTyres tyres);
+
+/// The plant's initial state: the reference's first sample, moved initial_lateral_offset_m to
+/// the left of it and turned by initial_heading_error_rad. noexcept.
+State initialState(const reference::Trajectory& trajectory, const RunSpec& spec) noexcept;
+
+/// Empty when z0 is a physical start for this truck, else what is wrong, in one phrase: a value
+/// not finite; v_x outside [0, 60] m/s; a side velocity |v_y| > max(0.5 m/s, tan(15 deg) v_x) (a
+/// truck body skidding sideways); a yaw rate |r| > 1.5 v_x tan(delta_max) / L + 0.05 rad/s (50 %
+/// beyond what the steering can turn at that speed).
+std::string initialStateProblem(const State& z0, const vehicle::VehicleParams& params,
+                                double steer_max_rad);
 
 /// Runs one closed loop. Throws std::invalid_argument for a bad spec or a reference shorter
 /// than the run plus one horizon; the loop itself never throws.
