@@ -790,6 +790,16 @@ void reportStartsAndManoeuvres(std::ostringstream& md, std::vector<Target>& targ
     targets.push_back(
         targetAtMost(n + ": zero QP failures", m.qp_failures, 0.0, std::to_string(m.qp_failures)));
   }
+  md << "\nheading_error_30deg runs with the complete a_y = v̇_y + v_x ψ̇ in the controller's "
+        "lateral-acceleration limit (`lateral_accel_transient: true`, as offset_start's a_y-on "
+        "runs): turning 30° back within 2 m/s² needs an arc of radius v²/a_y = 50 m, so the truck "
+        "swings several metres out (its Δy max) before it is back for good. "
+        "heading_error_30deg_steady_ay_limit is the same start with the default limit on v_x ψ̇ "
+        "alone, which does not see the side-slip transient: back sooner, far above 2 m/s² (no "
+        "target; shown for comparison). In the stops, max a includes the instant the controller's "
+        "standstill hold (brake at `standstill_hold_decel_mps2` once v_x < "
+        "`standstill_speed_mps`) brings the truck to rest; the reference's own deceleration is "
+        "at most the profile's 0.8 m/s².\n";
 }
 
 // Targets over every run; the timing targets apart (timing.json).

@@ -59,7 +59,10 @@ const Json* findTarget(const Json& targets, const std::string& prefix) {
 // runs the traffic scenarios of issue 10, both prefixed).
 bool thesisTruckRun(const Json& e) {
   const std::string run = e["run"].get<std::string>();
-  return run.rfind("realistic_truck/", 0) != 0 && run.rfind("traffic/", 0) != 0;
+  // Traffic (issue 10) and the starts, stops and manoeuvres (issue 11) have their own sections
+  // and targets.
+  return run.rfind("realistic_truck/", 0) != 0 && run.rfind("traffic/", 0) != 0 &&
+         run.rfind("starts/", 0) != 0;
 }
 
 bool trafficRun(const Json& e) {
