@@ -356,13 +356,18 @@ SpeedProfile roadSpeedProfile(const Path& path, const RoadSpeedSpec& spec) {
   if (spec.stop_s_m > 0.0 && !(spec.stop_s_m > spec.start_s_m)) {
     bad("RoadSpeedSpec", "stop_s_m", spec.stop_s_m, "> start_s_m");
   }
-  const bool launch = spec.start_speed_mps == 0.0, stop = spec.stop_s_m > 0.0;
+  // A start below the floor min_speed_mps (0: standstill) is launched in time: step 3's window
+  // is a distance, far too long at walking speed (from 0.1 m/s it took 33 s to reach 5 m/s).
+  const bool launch = spec.start_speed_mps >= 0.0 && spec.start_speed_mps < spec.min_speed_mps;
+  const bool stop = spec.stop_s_m > 0.0;
   if (!launch && !stop) return roadProfileCore(path, spec);
   RoadSpeedSpec core_spec = spec;
   if (launch) core_spec.start_speed_mps = -1.0;
   const SpeedProfile core = roadProfileCore(path, core_spec);
   const double v_top = *std::max_element(core.knotV().begin(), core.knotV().end());
-  const SpeedProfile up = launchCurve(v_top, spec.accel_max_mps2, spec.jerk_max_mps3);
+  const SpeedProfile up =
+      speedChangeProfile(0.0, launch ? spec.start_speed_mps : 0.0, std::max(v_top, 1e-3),
+                         spec.accel_max_mps2, spec.jerk_max_mps3);
   const SpeedProfile down = launchCurve(v_top, spec.decel_max_mps2, spec.jerk_max_mps3);
   const double stop_s = stop ? spec.stop_s_m : 0.0, s0 = spec.start_s_m;
   // The knots: the core's grid, the launch's and the (mirrored) stop's samples.
@@ -381,7 +386,7 @@ SpeedProfile roadSpeedProfile(const Path& path, const RoadSpeedSpec& spec) {
     double vk = core.speed(x), ak = core.acceleration(x);
     if (launch) {
       const double d = x - s0;
-      const double vl = d > 0.0 ? up.speed(d) : 0.0;
+      const double vl = d >= 0.0 ? up.speed(d) : spec.start_speed_mps;  // held before the start
       if (vl < vk) {
         vk = vl;
         ak = d >= 0.0 && d < up.knotS().back() ? up.acceleration(d) : 0.0;

@@ -218,5 +218,29 @@ TEST(SpeedProfile, RoadProfileKeepsItsTimingWithoutAStandstill) {
   }
 }
 
+// Issue 11: from 0.1 m/s the road profile took 33 s to reach 5 m/s (step 3's window, a
+// distance, kept the speed eroded at walking pace). A start below min_speed_mps is now the
+// S-curve in time: jerk 0.5 for 2 s (to 1.1 m/s), then 1 m/s^2: 5 m/s at 2 + 3.9 = 5.9 s.
+TEST(SpeedProfile, SlowStartReaches5mpsAsTheSCurveAllowsNotIn33s) {
+  const auto truck = vehicle::loadDefaultTruck();
+  const Path p = makeStraight(0.0, 0.0, 0.0, 400.0);
+  RoadSpeedSpec spec;
+  spec.speed_limit_mps = 10.0;
+  spec.start_speed_mps = 0.1;
+  const SpeedProfile v = roadSpeedProfile(p, spec);
+  const Trajectory t = makeTrajectory(p, v, truck, {}, 40.0, 0);
+  double t5 = INFINITY;
+  for (int i = 0; i < t.size(); ++i) {
+    if (t.z[i][kVx] >= 5.0) {
+      t5 = t.time_s[i];
+      break;
+    }
+  }
+  std::printf("[figure] start at 0.1 m/s: 5 m/s after %.2f s (S-curve 5.9 s)\n", t5);
+  EXPECT_NEAR(t.z[0][kVx], 0.1, 1e-12);
+  // Eq. 4.3's clock runs O(a T_s / v) off the profile's time at low speed: within 0.2 s.
+  EXPECT_NEAR(t5, 5.9, 0.2);
+}
+
 }  // namespace
 }  // namespace truckmpc::reference

@@ -99,9 +99,9 @@ struct RoadSpeedSpec {
   double decel_max_mps2 = 1.0;          ///< longitudinal deceleration limit (> 0) [m/s^2]
   double jerk_max_mps3 = 0.5;           ///< |da/dt| limit [m/s^3], > 0
   double min_speed_mps = 1.0;           ///< the profile never goes below this [m/s], > 0
-  /// Speed at s = 0 [m/s]; < 0: the limit there; 0: a start from standstill, the jerk-limited
-  /// S-curve of CurveSpeedSpec (eq. 4.4-4.6) from rest under accel_max_mps2 and jerk_max_mps3
-  /// (0 -> 10 m/s in 10 / a_max + a_max / jerk_max seconds).
+  /// Speed at s = 0 [m/s]; < 0: the limit there; below min_speed_mps (0: a start from
+  /// standstill): the jerk-limited S-curve of CurveSpeedSpec (eq. 4.4-4.6) from it under
+  /// accel_max_mps2 and jerk_max_mps3 (0 -> 10 m/s in 10 / a_max + a_max / jerk_max seconds).
   double start_speed_mps = -1.0;
   double end_speed_mps = -1.0;  ///< speed at the end [m/s]; < 0: free (> 0 otherwise)
   /// Standstill at this arc length (a stop line, or the road's end) and beyond [m], reached by
@@ -125,7 +125,8 @@ struct RoadSpeedSpec {
 ///     the cap), the average of a signal with |a| <= limits keeps |a| within them, and its
 ///     derivative is bounded: |da/ds| <= (accel + decel) / (2 W), so |jerk| = v |da/ds| <=
 ///     jerk_max. The price: slow-downs start up to 2 W earlier than the time-optimal profile would.
-///  4. a start from standstill and a stop: the window W is a distance, far too long at walking
+///  4. a start from standstill (or below min_speed_mps) and a stop: the window W is a distance, far
+///  too long at walking
 ///     speeds (from 0.1 m/s the smoothed profile took 33 s to reach 5 m/s), so these are made in
 ///     time instead: the profile is min(launch(s), steps 1-3 (s), stop(s)), the launch being the
 ///     S-curve from 0 to the largest speed of steps 1-3 and the stop the S-curve from it down to
