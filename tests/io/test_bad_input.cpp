@@ -707,18 +707,20 @@ namespace starts {
 // A road whose first point is off at 80 deg from the rest: its smoothed start curves so sharply
 // that the reference's steady state at 10 m/s has v_y = -6 m/s. Before issue 11 the plant was
 // started there unchecked (the issue's v_y = -14.9 m/s); now it is refused, naming the field.
-TEST(Messages, UnphysicalInitialStateFromAKinkedRoadIsRefused) {
+// A road with a kink at its start: once refused by the initial-state check (v_y = -14.9 m/s from
+// the smoothed reference), now by the lane fit before that (sim::initialStateProblem keeps its
+// own unit tests): one line naming the CSV, the arc length and the curvature, nothing written.
+TEST(Messages, KinkedRoadStartIsRefused) {
   TempDir dir;
   std::string csv = "x_m,y_m\n0,0\n0.3,1.7\n";
   for (int i = 1; i < 200; ++i) csv += std::to_string(0.3 + 2.0 * i) + ",1.7\n";
   dir.write("kink.csv", csv);
-  const std::string file =
-      dir.write("kink.yaml",
-                "name: kink\nplants: [four_wheel]\nduration_s: 5\n"
-                "road: {type: csv, file: kink.csv, noise_std_m: 0.01}\n"
-                "speed: {profile: constant, speed_mps: 10}\n");
+  const std::string file = dir.write("kink.yaml",
+                                     "name: kink\nplants: [four_wheel]\nduration_s: 5\n"
+                                     "road: {type: csv, file: kink.csv, noise_std_m: 0.01}\n"
+                                     "speed: {profile: constant, speed_mps: 10}\n");
   const Outcome o = cli(dir, "run " + q(file) + " --out " + q(dir / "out"));
-  expectRejected(o, {"kink.yaml", "'initial'", "v_y = ", "not physical"});
+  expectRejected(o, {"kink.csv", "not drivable", "s = 0.1", "curvature", "'road'"});
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
