@@ -206,6 +206,10 @@ class Statement {
     }
     while (tail && *tail && std::isspace(static_cast<unsigned char>(*tail))) ++tail;
     if (tail && *tail) {
+      // The destructor does not run for a constructor that throws: finalize here, else the
+      // statement outlives it and the connection cannot close (a leak under LeakSanitizer).
+      sqlite3_finalize(s_);
+      s_ = nullptr;
       throw std::invalid_argument(path + ": only one SQL statement is allowed, got more at '" +
                                   std::string(tail).substr(0, 40) + "'");
     }
