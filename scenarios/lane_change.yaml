@@ -3,6 +3,9 @@ name: lane_change
 description: Change to the left lane (3.5 m) in about 6 s at a constant 10 m/s.
 plants: [four_wheel, bicycle]
 duration_s: 25
+controller:
+  # The thesis' soft heading bound (eq. 3.22; the default bounds the course error instead).
+  soft_bound_course: false
 road:
   type: lane_change
   # The thesis' Bezier curves (table 6.1 reproduction); new scenarios default to continuous_curvature.

@@ -20,6 +20,8 @@ speed:
 # The thesis' reproduction: the time-indexed reference from the re-anchored clock (docs/simulator.md).
 replan_reference: false
 controller:
+  # The thesis' soft heading bound (eq. 3.22; the default bounds the course error instead).
+  soft_bound_course: false
   # The thesis' safe distance between positions (eq. 3.28, x_P - x_v), not bumper to bumper.
   gap_between_bumpers: false
   gap_reference: false

@@ -10,6 +10,9 @@ description: >-
   dual-antenna GNSS heading of 0.005 rad (0.3 degrees, a 1.5 m baseline) as well.
 plants: [four_wheel]
 duration_s: 30
+controller:
+  # The thesis' soft heading bound (eq. 3.22; the default bounds the course error instead).
+  soft_bound_course: false
 road:
   type: straight
   length_m: 400

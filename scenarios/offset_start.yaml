@@ -14,6 +14,8 @@ speed:
   profile: constant
   speed_mps: 10
 controller:
+  # The thesis' soft heading bound (eq. 3.22; the default bounds the course error instead).
+  soft_bound_course: false
   r_diag: [1, 10]
 variants:
   - name: w1_1.0m_ay_off

@@ -3,6 +3,9 @@ name: turn
 description: Left turn at a T-intersection, slowing from 10 to 6 m/s for the curve and back.
 plants: [four_wheel, bicycle]
 duration_s: 40
+controller:
+  # The thesis' soft heading bound (eq. 3.22; the default bounds the course error instead).
+  soft_bound_course: false
 road:
   type: turn
   # The thesis' Bezier curves (table 6.1 reproduction); new scenarios default to continuous_curvature.

@@ -117,7 +117,7 @@ void bindSettings(py::module_& m) {
       TRUCKMPC_RW(r_diag) TRUCKMPC_RW(rate_weight_diag) TRUCKMPC_RW(accel_min_mps2)
       TRUCKMPC_RW(accel_max_mps2) TRUCKMPC_RW(steer_max_rad) TRUCKMPC_RW(jerk_max_mps3)
       TRUCKMPC_RW(steer_rate_max_rad_s) TRUCKMPC_RW(state_error_max)
-      TRUCKMPC_RW(soft_state_bounds) TRUCKMPC_RW(slack_weight_linear)
+      TRUCKMPC_RW(soft_state_bounds) TRUCKMPC_RW(soft_bound_course) TRUCKMPC_RW(slack_weight_linear)
       TRUCKMPC_RW(slack_weight_quadratic) TRUCKMPC_RW(lateral_accel_limit)
       TRUCKMPC_RW(lateral_accel_max_mps2) TRUCKMPC_RW(lateral_accel_transient)
       TRUCKMPC_RW(min_distance_m) TRUCKMPC_RW(headway_s) TRUCKMPC_RW(standstill_distance_m)

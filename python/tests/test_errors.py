@@ -41,8 +41,8 @@ def test_missing_scenario_file(cli, tmp_path):
 
 
 def test_scenario_field_out_of_range(cli, tmp_path):
-    path = edited(tmp_path, "scenarios/straight.yaml", "duration_s: 30",
-                  "duration_s: 30\ncontroller:\n  horizon: 0")
+    path = edited(tmp_path, "scenarios/straight.yaml", "controller:",
+                  "controller:\n  horizon: 0")
     with pytest.raises(tm.Error) as e:
         tm.load_scenario(str(path))
     message = str(e.value)

@@ -80,7 +80,9 @@ def test_edited_weight_equals_cli_on_edited_file(cli, tmp_path):
     path = source("scenarios/lane_change.yaml")
     edited = tmp_path / "lane_change.yaml"
     with open(path) as f:
-        edited.write_text(f.read() + "controller:\n  r_diag: [1, 40]\n")
+        text = f.read()
+    assert "\ncontroller:\n" in text
+    edited.write_text(text.replace("\ncontroller:\n", "\ncontroller:\n  r_diag: [1, 40]\n", 1))
     out = cli_run(cli, tmp_path, edited, "bicycle")
 
     run = tm.load_scenario(path, plant="bicycle").runs[0]

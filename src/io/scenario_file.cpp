@@ -97,6 +97,7 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.steer_rate_max_rad_s = c.number("steer_rate_max_rad_s", -kInf, kInf, s.steer_rate_max_rad_s);
   s.state_error_max = vec<6>(c, "state_error_max", s.state_error_max, -kInf, kInf);
   s.soft_state_bounds = c.boolean("soft_state_bounds", s.soft_state_bounds);
+  s.soft_bound_course = c.boolean("soft_bound_course", s.soft_bound_course);
   s.slack_weight_linear = c.number("slack_weight_linear", -kInf, kInf, s.slack_weight_linear);
   s.slack_weight_quadratic =
       c.number("slack_weight_quadratic", -kInf, kInf, s.slack_weight_quadratic);

@@ -313,7 +313,7 @@ const MpcResult& MpcController::step(const MpcInput& given) noexcept {
   const auto t2 = Clock::now();
   detail::inputBounds(s, in, w.layout, w.qp);
   detail::inputRateRows(s, in, w.layout, w.qp);
-  detail::stateErrorRows(s, w.layout, w.cd, w.qp);
+  detail::stateErrorRows(s, in, w.layout, w.cd, w.qp);
   detail::lateralAccelRows(*model_, s, in, w.layout, w.lin, w.cd, w.plan, w.qp);
   detail::longitudinalRows(s, in, w.layout, w.cd, w.qp);
   result_.constrained_vehicles =

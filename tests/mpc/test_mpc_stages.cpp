@@ -199,8 +199,9 @@ TEST(MpcStages, InputRateRowsBoundTheChanges) {
 // Row value minus bound = predicted error minus Delta (upper), -Delta minus error (lower).
 TEST(MpcStages, StateErrorRowsBoundThePredictedErrors) {
   Fixture f(6, 8);
+  f.s.soft_bound_course = false;  // the thesis' heading bound: every row is one state error
   f.condense();
-  stateErrorRows(f.s, f.l, f.cd, f.q);
+  stateErrorRows(f.s, f.in, f.l, f.cd, f.q);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(f.l.n);
   x.head(f.l.nu) = 0.01 * Eigen::VectorXd::LinSpaced(f.l.nu, -1.0, 1.0);
   const Eigen::VectorXd zt = f.cd.Gamma * x.head(f.l.nu) + f.cd.e;
@@ -214,8 +215,33 @@ TEST(MpcStages, StateErrorRowsBoundThePredictedErrors) {
   Fixture g(6, 8);
   g.s.soft_state_bounds = false;
   g.condense();
-  stateErrorRows(g.s, g.l, g.cd, g.q);
+  stateErrorRows(g.s, g.in, g.l, g.cd, g.q);
   EXPECT_EQ(g.q.C.cwiseAbs().maxCoeff(), 0.0);  // no rows without the bounds
+}
+
+// The default angle row bounds the course error chi~ = psi~ + atan(v_y / v_x) - atan(v_y,ref /
+// v_x,ref): against the exact course of the predicted states, to second order in the deviation.
+TEST(MpcStages, CourseErrorRowIsHeadingPlusSideSlip) {
+  Fixture f(6, 8);
+  ASSERT_TRUE(f.s.soft_bound_course);
+  f.condense();
+  stateErrorRows(f.s, f.in, f.l, f.cd, f.q);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(f.l.n);
+  x.head(f.l.nu) = 0.01 * Eigen::VectorXd::LinSpaced(f.l.nu, -1.0, 1.0);
+  const Eigen::VectorXd zt = f.cd.Gamma * x.head(f.l.nu) + f.cd.e;
+  const Eigen::VectorXd v = f.q.C * x;
+  double slip_part = 0.0;
+  for (int k = 1; k <= 6; ++k) {
+    const State& zr = f.in.z_ref[k];
+    const State z = zr + zt.segment<6>(6 * (k - 1));
+    const double slip = std::atan2(z[kVy], z[kVx]) - std::atan2(zr[kVy], zr[kVx]);
+    const double course = zt(6 * (k - 1) + kPsi) + slip;
+    slip_part = std::max(slip_part, std::abs(slip));
+    const int r = f.l.row_state + 2 * (6 * (k - 1) + kPsi);
+    EXPECT_NEAR(v(r) - f.q.u_c(r), course - f.s.state_error_max[kPsi], 1e-6) << k;
+    EXPECT_NEAR(v(r + 1) - f.q.l_c(r + 1), course + f.s.state_error_max[kPsi], 1e-6) << k;
+  }
+  EXPECT_GT(slip_part, 1e-4);  // the side slip's share is far above the tolerance
 }
 
 // The a_y row on a cold start (transient model): its value for a small planted u~ is the a_y of
@@ -331,7 +357,7 @@ TEST(MpcStages, SolveWarmEqualsCold) {
     f.q.l(f.l.nu + s) = 0.0;
   }
   inputBounds(f.s, f.in, f.l, f.q);
-  stateErrorRows(f.s, f.l, f.cd, f.q);
+  stateErrorRows(f.s, f.in, f.l, f.cd, f.q);
   qp::QpSolver solver(f.l.n, 0, f.l.m, f.s.qp);
   qp::WorkingSet ws(f.l.n, f.l.m);
   const Eigen::VectorXd cold = solve(f.l, solver, f.q, false, false, ws).x;

@@ -62,8 +62,18 @@ struct MpcSettings {
   double steer_max_rad = 0.7;         ///< |delta| limit [rad]
   double jerk_max_mps3 = 20.0;        ///< |a_i - a_{i-1}| / T_s limit [m/s^3]
   double steer_rate_max_rad_s = 3.0;  ///< |delta_i - delta_{i-1}| / T_s limit [rad/s]
-  /// Soft bounds on the state errors Delta_z (table 5.2) [m, m, rad, m/s, m/s, rad/s].
+  /// Soft bounds on the state errors Delta_z (table 5.2) [m, m, rad, m/s, m/s, rad/s]; the third
+  /// bounds the course error when soft_bound_course is set, the heading error otherwise.
   State state_error_max = (State() << 0.2, 0.2, 0.1, 5, 5, 5).finished();
+  /// true (the default): the angle bound of state_error_max is on the course error, heading plus
+  /// side slip atan(v_y / v_x), linearised at the reference: the direction the truck moves in
+  /// relative to the path, which bounds the approach angle of a recovery without fighting the
+  /// side slip. false: on the heading error, as the thesis (eq. 3.22). The heading a truck needs
+  /// is the path's minus its side slip; where the plant's slip differs from the model's (tight
+  /// bends at low speed: 0.2 rad on a 7 m radius at 3.5 m/s) an exact-penalty heading bound
+  /// outranks tracking and comfort and the controller fights the slip with full-rate steering
+  /// (docs/controller.md, "Soft state bounds"). The thesis' reproductions set false.
+  bool soft_bound_course = true;
   bool soft_state_bounds = true;        ///< false drops eq. 3.22 altogether
   double slack_weight_linear = 1e4;     ///< rho_lin, exact-penalty weight per unit of slack
   double slack_weight_quadratic = 1e3;  ///< rho_quad

@@ -162,21 +162,35 @@ void inputRateRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
 }
 
 // |z~_{k,c}| <= Delta_c + eps_c, one slack per component shared over the horizon. Without soft
-// bounds the rows stay zero and free.
-void stateErrorRows(const MpcSettings& s, const QpLayout& l, const Condensed& cd,
-                    qp::QpProblem& q) noexcept {
+// bounds the rows stay zero and free. With soft_bound_course the heading's row bounds the course
+// error instead: chi~ = psi~ + beta(v) - beta(v_ref), beta = atan(v_y / v_x) the side slip,
+// linearised at the reference, d beta = (v_x dv_y - v_y dv_x) / |v|^2 (|v| at least
+// kCourseMinSpeed_mps: at standstill the course is undefined and the row is the heading's).
+void stateErrorRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
+                    const Condensed& cd, qp::QpProblem& q) noexcept {
   if (!s.soft_state_bounds) return;
+  constexpr double kCourseMinSpeed_mps = 1.0;
   for (int k = 1; k <= l.H; ++k) {
     const int gr = kNumStates * (k - 1);
     for (int c = 0; c < kNumStates; ++c) {
       const int r_up = l.row_state + 2 * (kNumStates * (k - 1) + c), r_lo = r_up + 1;
-      const auto grow = cd.Gamma.row(gr + c).head(kNumInputs * k);
-      q.C.row(r_up).head(kNumInputs * k) = grow;
-      q.C.row(r_lo).head(kNumInputs * k) = grow;
+      auto up = q.C.row(r_up).head(kNumInputs * k);
+      up = cd.Gamma.row(gr + c).head(kNumInputs * k);
+      double e = cd.e(gr + c);
+      if (c == kPsi && s.soft_bound_course) {
+        const State& zr = in.z_ref[k];
+        const double v2 = std::max(zr[kVx] * zr[kVx] + zr[kVy] * zr[kVy],
+                                   kCourseMinSpeed_mps * kCourseMinSpeed_mps);
+        const double d_vx = -zr[kVy] / v2, d_vy = zr[kVx] / v2;
+        up += d_vx * cd.Gamma.row(gr + kVx).head(kNumInputs * k) +
+              d_vy * cd.Gamma.row(gr + kVy).head(kNumInputs * k);
+        e += d_vx * cd.e(gr + kVx) + d_vy * cd.e(gr + kVy);
+      }
+      q.C.row(r_lo).head(kNumInputs * k) = up;
       q.C(r_up, l.nu + c) = -1.0;
       q.C(r_lo, l.nu + c) = 1.0;
-      q.u_c(r_up) = s.state_error_max[c] - cd.e(gr + c);
-      q.l_c(r_lo) = -s.state_error_max[c] - cd.e(gr + c);
+      q.u_c(r_up) = s.state_error_max[c] - e;
+      q.l_c(r_lo) = -s.state_error_max[c] - e;
     }
   }
 }

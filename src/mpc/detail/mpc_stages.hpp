@@ -92,8 +92,8 @@ void inputBounds(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
                  qp::QpProblem& q) noexcept;  // eq. 3.16
 void inputRateRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
                    qp::QpProblem& q) noexcept;  // eq. 3.19-3.21 (the bounds; C is constant)
-void stateErrorRows(const MpcSettings& s, const QpLayout& l, const Condensed& cd,
-                    qp::QpProblem& q) noexcept;  // eq. 3.22-3.27
+void stateErrorRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
+                    const Condensed& cd, qp::QpProblem& q) noexcept;  // eq. 3.22-3.27
 void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const MpcInput& in,
                       const QpLayout& l, const std::vector<Linearisation>& lin, const Condensed& cd,
                       const Plan& prev, qp::QpProblem& q) noexcept;
