@@ -53,6 +53,8 @@ const char* const kTrafficScenarios[] = {"lead_emergency_brake", "stop_and_go", 
 // Starts, stops and continuous-curvature manoeuvres (issue 11 items 4-6), thesis truck only,
 // reported in their own section with their own targets.
 const char* const kStartScenarios[] = {"starts_and_stops", "continuous_curvature"};
+// Lanes of OpenDRIVE road networks (issue 11 items 1, 6), thesis truck only, in their own section.
+const char* const kRoadScenarios[] = {"opendrive_roads"};
 
 constexpr double kOffsetSearchMax = 8.0;  // [m]
 // The realistic truck the thesis experiments are repeated on.
@@ -126,7 +128,7 @@ void publish(const fs::path& stage, const fs::path& out) {
 
 // Everything the runs produce, for the report.
 struct SuiteData {
-  std::vector<Done> done, realistic, traffic, starts;
+  std::vector<Done> done, realistic, traffic, starts, roads;
   struct Randomized {
     std::string name;
     std::vector<MonteCarloRow> rows;
@@ -266,8 +268,9 @@ void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
       const auto t0 = Clock::now();
       const std::string& v = run.variant;
       const bool representative = v.empty() || run.scenario == "real_road" ||
-                                  v == "w5_1.3m_ay_off" || v == "w5_1.3m_ay_on" ||
-                                  v == "sigma_0.3_seed_1" || v == "kf_sigma_0.3_seed_1";
+                                  run.scenario == "opendrive_roads" || v == "w5_1.3m_ay_off" ||
+                                  v == "w5_1.3m_ay_on" || v == "sigma_0.3_seed_1" ||
+                                  v == "kf_sigma_0.3_seed_1";
       const bool replay = opt.write_runs && opt.write_replays && plots && representative;
       sim::RunSpec spec = run.spec;
       spec.record_replay = replay;  // recording changes nothing in the run itself
@@ -289,8 +292,8 @@ void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
         d.collided_runs.push_back(run.spec.name + " (t = " + fmt(r.metrics.first_collision_s, 2) +
                                   " s)");
       }
-      Done row{run.scenario, run.variant, run.spec.plant, run.spec, r.metrics,
-               run.fit_deviation_max_drivable_m};
+      Done row{run.scenario, run.variant, run.spec.plant,
+               run.spec,     r.metrics,   run.fit_deviation_max_drivable_m};
       for (const auto& t : r.trace) {
         if (t.z[kVx] >= 9.9) {
           row.time_to_9_9_mps_s = t.t_s;
@@ -327,10 +330,14 @@ void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
   const auto realistic_files = loadShipped(opt, ov, kScenarios);
   const auto traffic_files = loadShipped(opt, traffic, kTrafficScenarios);
   const auto start_files = loadShipped(opt, starts, kStartScenarios);
+  ScenarioOverrides roads;
+  roads.name_prefix = "roads/";
+  const auto road_files = loadShipped(opt, roads, kRoadScenarios);
   runShipped(opt, thesis_files, "", true, &SuiteData::done, d);
   runShipped(opt, realistic_files, "realistic ", false, &SuiteData::realistic, d);
   runShipped(opt, traffic_files, "traffic ", true, &SuiteData::traffic, d);
   runShipped(opt, start_files, "starts ", true, &SuiteData::starts, d);
+  runShipped(opt, road_files, "roads ", true, &SuiteData::roads, d);
 }
 
 // Randomized traffic (issue 10 item 6): a short Monte Carlo batch of the shipped randomized file
@@ -652,6 +659,10 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
 }
 
 // Section 6.3 (other vehicles) and 6.4 (real roads).
+void mapRoadTable(std::ostringstream& md, std::vector<Target>& targets,
+                  const std::vector<Done>& done, const std::string& scenario,
+                  const std::string& what, const ThesisFigures* th);
+
 void reportTrafficAndRoads(std::ostringstream& md, std::vector<Target>& targets, const SuiteData& d,
                            const ThesisFigures& th) {
   using sim::PlantKind;
@@ -681,29 +692,60 @@ void reportTrafficAndRoads(std::ostringstream& md, std::vector<Target>& targets,
         "centre (the CSV centre line, projected on its polyline at every control step), and "
         "the target (GCDC accuracy) is on it. Reference → map: the fitted reference's largest "
         "distance to the map where the map is drivable (docs/references.md).\n\n"
-     << "| road | plant | Δy mean | Δy max | Δx mean | Δx max | lane error mean | lane error "
-        "max | reference → map max | max a_y | QP failures | |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "Lane error (drivable): the same outside the map's undrivable sections, where the map "
+        "is tighter than the truck can steer (0.9 tan(δ_max) / L) and the reference leaves the "
+        "lane centre by the deviation the loader reports.\n\n";
+  mapRoadTable(md, targets, done, "real_road", "real road ", &th);
+}
+
+// One row per run of a map-road scenario (CSV centre lines, OpenDRIVE lanes) and the targets of
+// issue 11 on the four-wheel runs; th: compare with the thesis' section 6.4 figures.
+void mapRoadTable(std::ostringstream& md, std::vector<Target>& targets,
+                  const std::vector<Done>& done, const std::string& scenario,
+                  const std::string& what, const ThesisFigures* th) {
+  md << "| road | plant | Δy mean | Δy max | Δx mean | Δx max | lane error mean | lane error "
+        "max | lane error max (drivable) | reference → map max | max a_y | max a_x | max jerk | "
+        "QP failures |"
+     << (th ? " |" : "") << "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+     << (th ? "---|" : "") << "\n";
   for (const auto& d : done) {
-    if (d.scenario != "real_road") continue;
+    if (d.scenario != scenario) continue;
     md << "| " << d.variant << " | " << sim::toString(d.plant) << " | "
        << fmt(d.m.all.lateral_mean_m) << " m | " << fmt(d.m.all.lateral_max_m) << " m | "
        << fmt(d.m.all.longitudinal_mean_m) << " m | " << fmt(d.m.all.longitudinal_max_m) << " m | "
        << fmt(d.m.lane_error_mean_m) << " m | " << fmt(d.m.lane_error_max_m) << " m | "
-       << fmt(d.map_deviation_max_m, 4) << " m | " << fmt(d.m.max_lateral_accel_mps2, 2) << " | "
-       << d.m.qp_failures << " | " << verdict(th.r64.dymax, d.m.all.lateral_max_m, 0.05)
-       << " (Δy max) |\n";
-    if (d.plant == PlantKind::kFourWheel) {
-      targets.push_back(targetAtMost("real road " + d.variant + ": lane error max <= 0.2 m",
+       << fmt(d.m.lane_error_max_drivable_m) << " m | " << fmt(d.map_deviation_max_m, 4) << " m | "
+       << fmt(d.m.max_lateral_accel_mps2, 2) << " | " << fmt(d.m.max_abs_long_accel_mps2, 2)
+       << " | " << fmt(d.m.max_jerk_mps3, 1) << " | " << d.m.qp_failures << " |";
+    if (th) md << " " << verdict(th->r64.dymax, d.m.all.lateral_max_m, 0.05) << " (Δy max) |";
+    md << "\n";
+    if (d.plant == sim::PlantKind::kFourWheel) {
+      const std::string name = what + d.variant;
+      targets.push_back(targetAtMost(name + ": lane error max <= 0.2 m (whole road)",
                                      d.m.lane_error_max_m, 0.2,
                                      fmt(d.m.lane_error_max_m, 3) + " m"));
-      targets.push_back(targetAtMost(
-          "real road " + d.variant + ": reference-to-map deviation <= 0.05 m (drivable)",
-          d.map_deviation_max_m, 0.05, fmt(d.map_deviation_max_m, 4) + " m"));
-      targets.push_back(targetAtMost("real road " + d.variant + ": zero QP failures",
-                                     d.m.qp_failures, 0.0, std::to_string(d.m.qp_failures)));
+      targets.push_back(targetAtMost(name + ": lane error max <= 0.2 m where the map is drivable",
+                                     d.m.lane_error_max_drivable_m, 0.2,
+                                     fmt(d.m.lane_error_max_drivable_m, 3) + " m"));
+      targets.push_back(targetAtMost(name + ": reference-to-map deviation <= 0.05 m (drivable)",
+                                     d.map_deviation_max_m, 0.05,
+                                     fmt(d.map_deviation_max_m, 4) + " m"));
+      targets.push_back(targetAtMost(name + ": zero QP failures", d.m.qp_failures, 0.0,
+                                     std::to_string(d.m.qp_failures)));
     }
   }
+}
+
+// OpenDRIVE lanes (issue 11 items 1 and 6).
+void reportOpenDriveRoads(std::ostringstream& md, std::vector<Target>& targets,
+                          const SuiteData& d) {
+  md << "\n## OpenDRIVE lanes (issue 11)\n\n"
+     << "`scenarios/opendrive_roads.yaml`: one lane of each sample of data/opendrive/ (esmini, "
+        "MPL-2.0), four-wheel plant, table 6.4 weights, the lane's centre line from the "
+        "OpenDRIVE geometry (docs/opendrive.md). Lane error: the CoG's distance to that centre "
+        "line at every control step. Max a_y, a_x: plant, at every control step [m/s²]; max jerk "
+        "[m/s³].\n\n";
+  mapRoadTable(md, targets, d.roads, "opendrive_roads", "OpenDRIVE ", nullptr);
 }
 
 // Figure 5.2.
@@ -1011,6 +1053,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   reportTrafficAndRoads(md, targets, d, th);
   reportSafetyInTraffic(md, targets, d);
   reportStartsAndManoeuvres(md, targets, d);
+  reportOpenDriveRoads(md, targets, d);
   reportTiming(md, targets, d, th);
   const std::vector<Target> timing_targets = globalTargets(targets, d);
   reportRealisticTruck(md, targets, d, th);

@@ -97,6 +97,7 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   // Map roads: against the map's lane centre, and how far the fitted reference is from it.
   j["lane_error_mean_m"] = number(m.lane_error_mean_m);
   j["lane_error_max_m"] = number(m.lane_error_max_m);
+  j["lane_error_max_drivable_m"] = number(m.lane_error_max_drivable_m);
   j["reference_map_deviation_mean_m"] = number(run.fit_deviation_mean_m);
   j["reference_map_deviation_max_m"] = number(run.fit_deviation_max_m);
   j["reference_map_deviation_max_drivable_m"] = number(run.fit_deviation_max_drivable_m);

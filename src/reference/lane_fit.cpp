@@ -78,7 +78,8 @@ PolylineProjection Polyline::project(const Eigen::Vector2d& p, int hint,
   return best;
 }
 
-LaneErrorStats laneErrors(const Polyline& centre, const std::vector<Eigen::Vector2d>& points) {
+LaneErrorStats laneErrors(const Polyline& centre, const std::vector<Eigen::Vector2d>& points,
+                          std::span<const MapInterval> excluded) {
   LaneErrorStats out;
   if (centre.points().size() < 2) return out;
   int hint = -1;
@@ -89,6 +90,10 @@ LaneErrorStats laneErrors(const Polyline& centre, const std::vector<Eigen::Vecto
     const double e = std::abs(q.offset_m);
     sum += e;
     out.max_m = std::max(out.max_m, e);
+    bool inside = false;
+    for (const MapInterval& x : excluded)
+      inside = inside || (q.s_m >= x.first && q.s_m <= x.second);
+    if (!inside) out.max_drivable_m = std::max(out.max_drivable_m, e);
     ++out.samples;
   }
   if (out.samples > 0) out.mean_m = sum / out.samples;
@@ -128,6 +133,9 @@ double menger(const V2& p0, const V2& p1, const V2& p2) {
 struct Stations {
   std::vector<V2> b, n;
   std::vector<double> e, map_s, kappa_base;
+  /// The band |d_j - e_j| <= band_j the fit keeps at each station: the tolerance less a margin
+  /// for the spline between stations (tightened where the fitted path left the tolerance there).
+  std::vector<double> band;
   double h = 1.0;
   int keep_first = 0, keep_last = 0;  // the stations of the reference (closed: one lap)
   int count() const { return static_cast<int>(b.size()); }
@@ -190,9 +198,6 @@ WindowOutcome solveWindow(const Stations& st, const LaneFitOptions& o, int k0, i
   const double eps = std::pow(2.0 * 3.14159265358979323846 / o.follow_wavelength_m, 6.0);
   // Leaving the band costs far more than any curvature change it buys (lexicographic in effect).
   const double w_dev = 1e3;
-  // The band holds at the stations; between them the spline and the map's polyline corners may
-  // differ by up to a millimetre or two, so the stations keep a small margin inside it.
-  const double band = o.tolerance_m - std::min(kStationMargin_m, 0.1 * o.tolerance_m);
   const int R = W - 2;  // curvature rows: local stations 1 .. W-2
   const int nt = soft ? W : 0;
   const int n = W + nt, n_eq = fixed, n_ineq = R + (R - 1) + (soft ? W : 0);
@@ -244,8 +249,8 @@ WindowOutcome solveWindow(const Stations& st, const LaneFitOptions& o, int k0, i
     qp.l = Eigen::VectorXd::Constant(n, -1e30);
     qp.u = Eigen::VectorXd::Constant(n, 1e30);
     for (int i = 0; i < W; ++i) {
-      const double lo = st.e[k0 + i] - band - d[k0 + i];
-      const double hi = st.e[k0 + i] + band - d[k0 + i];
+      const double lo = st.e[k0 + i] - st.band[k0 + i] - d[k0 + i];
+      const double hi = st.e[k0 + i] + st.band[k0 + i] - d[k0 + i];
       if (soft) {
         const int row = 2 * R - 1 + i;  // (d + delta - e) - t in [-tol, tol]
         qp.C(row, i) = 1.0;
@@ -302,34 +307,19 @@ Polyline mapCentreLine(const RoadCsv& raw, double spacing_m, std::vector<double>
   return Polyline(std::move(pts));
 }
 
-LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
-  options.validate();
-  const int n_raw = static_cast<int>(raw.x_m.size());
-  if (n_raw < 2 || raw.y_m.size() != raw.x_m.size()) {
-    throw std::invalid_argument(raw.file + ": a road needs at least two points");
-  }
-  std::vector<double> raw_map_s;
-  Polyline map;
-  try {
-    map = mapCentreLine(raw, 0.25, &raw_map_s);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(raw.file + ": " + e.what());
-  }
-  CsvRoadOptions base_options;
-  base_options.noise_std_m = options.noise_std_m;
-  base_options.detect_closed = options.detect_closed;
-  const Road base = smoothRoad(raw, base_options);
-  const bool closed = base.path.closed();
-  const Stations st = makeStations(base.path, map, closed, options.station_spacing_m);
+namespace {
 
-  LaneFit fit;
+// The sequential QP over the stations, window by window: the fitted offsets d and, per station,
+// 0 (inside the band), 1 (the band soft: undrivable) or 2 (no path found: refused).
+void fitOffsets(const Stations& st, const LaneFitOptions& options, std::vector<double>& d,
+                std::vector<char>& soft_mask, LaneFit& fit) {
   const int M = st.count();
-  std::vector<double> d(M);
+  d.assign(M, 0.0);
+  soft_mask.assign(M, 0);
   for (int j = 0; j < M; ++j) {
     d[j] = std::clamp(0.0, st.e[j] - options.tolerance_m, st.e[j] + options.tolerance_m);
   }
   constexpr int kWindow = 200, kOverlap = 60;
-  std::vector<char> soft_mask(M, 0);
   for (int k0 = 0;;) {
     const int W = std::min(kWindow, M - k0);
     const int fixed = k0 == 0 ? 0 : 3;
@@ -350,8 +340,7 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
         const std::vector<double> all_soft = d;
         for (int widen = 3, attempt = 0; attempt < 4; ++attempt, widen *= 3) {
           for (int j = k0; j < k0 + W; ++j) {
-            if (std::abs(all_soft[j] - st.e[j]) <= options.tolerance_m - kStationMargin_m + 1e-3)
-              continue;
+            if (std::abs(all_soft[j] - st.e[j]) <= st.band[j] + 1e-3) continue;
             for (int k = std::max(k0, j - widen); k < std::min(k0 + W, j + widen + 1); ++k)
               soft_mask[k] = 1;
           }
@@ -366,11 +355,13 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
     if (k0 + W >= M) break;
     k0 += kWindow - kOverlap;
   }
+}
 
-  // The reference: the interpolating cubic spline of the fitted points (C^2).
-  std::vector<V2> q(M);
-  for (int j = 0; j < M; ++j) q[j] = st.point(j, d[j]);
-  if (closed) q[st.keep_last] = q[st.keep_first];
+// The reference: the interpolating cubic spline of the fitted points q (C^2), one piece per
+// station interval of the kept stations.
+Path referencePath(const Stations& st, const std::vector<V2>& q, bool closed,
+                   const std::string& file) {
+  const int M = st.count();
   std::vector<double> u(M, 0.0);
   for (int j = 1; j < M; ++j) u[j] = u[j - 1] + (q[j] - q[j - 1]).norm();
   const detail::PlanarSpline sp = detail::smoothingSpline(u, q, 0.0);
@@ -388,13 +379,17 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
     pieces[j - 1].c1 += pieces[j].c0 - pieces[j - 1].point(1.0);
   }
   try {
-    fit.road.path = Path(std::move(pieces), -1, -1, closed);
+    return Path(std::move(pieces), -1, -1, closed);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(raw.file + ": fitting the reference failed: " + e.what());
+    throw std::invalid_argument(file + ": fitting the reference failed: " + e.what());
   }
+}
 
-  // Undrivable sections: stations where the reference left the band.
-  const std::vector<double>& piece_s = fit.road.path.pieceStarts();
+// Undrivable sections: stations where the reference left the band (fit.undrivable, in the map's
+// arc lengths).
+void collectUndrivable(const Stations& st, const Polyline& map, const std::vector<V2>& q,
+                       const std::vector<char>& soft_mask, LaneFit& fit) {
+  fit.undrivable.clear();
   for (int j = st.keep_first; j <= st.keep_last; ++j) {
     if (!soft_mask[j]) continue;
     const double dev = std::abs(map.project(q[j]).offset_m);
@@ -415,10 +410,18 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
     sec.s_begin_m = st.map_s[static_cast<int>(sec.s_begin_m)];
     sec.s_end_m = st.map_s[static_cast<int>(sec.s_end_m)];
   }
+}
 
-  // Reference-to-map deviation, measured on the final path every 0.25 m.
+// Reference-to-map deviation, measured on the fitted path every 0.25 m. Returns the pieces
+// (station intervals, from keep_first) where a drivable sample is farther than the tolerance from
+// the map, with that excess [m].
+std::vector<std::pair<int, double>> measureDeviation(const Stations& st, const Polyline& map,
+                                                     double tolerance_m, LaneFit& fit) {
+  std::vector<std::pair<int, double>> excess;
   double sum = 0.0, sum2 = 0.0;
   int count = 0, hint = -1;
+  fit.deviation_max_m = fit.deviation_max_drivable_m = fit.max_curvature_1pm = 0.0;
+  const std::vector<double>& piece_s = fit.road.path.pieceStarts();
   for (const PathPoint& p : fit.road.path.sample(0.25)) {
     const PolylineProjection m = map.project(V2(p.x_m, p.y_m), hint, 30.0);
     hint = m.segment;
@@ -432,10 +435,74 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
     for (const UndrivableSection& sec : fit.undrivable) {
       inside = inside || (m.s_m >= sec.s_begin_m - 2.0 * st.h && m.s_m <= sec.s_end_m + 2.0 * st.h);
     }
-    if (!inside) fit.deviation_max_drivable_m = std::max(fit.deviation_max_drivable_m, dev);
+    if (inside) continue;
+    fit.deviation_max_drivable_m = std::max(fit.deviation_max_drivable_m, dev);
+    if (dev > tolerance_m) {
+      const auto it = std::upper_bound(piece_s.begin(), piece_s.end(), p.s_m);
+      const int piece = std::clamp(static_cast<int>(it - piece_s.begin()) - 1, 0,
+                                   static_cast<int>(piece_s.size()) - 2);
+      excess.emplace_back(piece, dev - tolerance_m);
+    }
   }
   fit.deviation_mean_m = count > 0 ? sum / count : 0.0;
   fit.road.residual_rms_m = count > 0 ? std::sqrt(sum2 / count) : 0.0;
+  return excess;
+}
+
+}  // namespace
+
+LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
+  options.validate();
+  const int n_raw = static_cast<int>(raw.x_m.size());
+  if (n_raw < 2 || raw.y_m.size() != raw.x_m.size()) {
+    throw std::invalid_argument(raw.file + ": a road needs at least two points");
+  }
+  std::vector<double> raw_map_s;
+  Polyline map;
+  try {
+    map = mapCentreLine(raw, 0.25, &raw_map_s);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(raw.file + ": " + e.what());
+  }
+  CsvRoadOptions base_options;
+  base_options.noise_std_m = options.noise_std_m;
+  base_options.detect_closed = options.detect_closed;
+  const Road base = smoothRoad(raw, base_options);
+  const bool closed = base.path.closed();
+  Stations st = makeStations(base.path, map, closed, options.station_spacing_m);
+  const int M = st.count();
+  // The band holds at the stations; between them the spline and the map's polyline may differ by
+  // a few millimetres: the stations keep a margin inside the tolerance, and where the fitted
+  // path still leaves the tolerance between two stations, their band is narrowed by that excess
+  // and the fit repeated (at most kTightenings times; what remains is reported as the deviation).
+  st.band.assign(M, options.tolerance_m - std::min(kStationMargin_m, 0.1 * options.tolerance_m));
+  constexpr int kTightenings = 3;
+  LaneFit fit;
+  std::vector<double> d;
+  std::vector<char> soft_mask;
+  std::vector<V2> q(M);
+  int pass = 0;
+  for (;; ++pass) {
+    fitOffsets(st, options, d, soft_mask, fit);
+    for (int j = 0; j < M; ++j) q[j] = st.point(j, d[j]);
+    if (closed) q[st.keep_last] = q[st.keep_first];
+    fit.road.path = referencePath(st, q, closed, raw.file);
+    collectUndrivable(st, map, q, soft_mask, fit);
+    const auto excess = measureDeviation(st, map, options.tolerance_m, fit);
+    if (excess.empty() || pass == kTightenings) break;
+    const int N = st.keep_last - st.keep_first;
+    for (const auto& [piece, e] : excess) {
+      for (int j : {st.keep_first + piece, st.keep_first + piece + 1}) {
+        // A loop's padding repeats its stations a lap before and after.
+        for (int jj : {j, j - N, j + N}) {
+          if (jj < 0 || jj >= M || (jj != j && !closed)) continue;
+          st.band[jj] = std::max(0.1 * options.tolerance_m, st.band[jj] - e - 1e-3);
+        }
+      }
+    }
+  }
+  fit.tightening_passes = pass;
+  const std::vector<double>& piece_s = fit.road.path.pieceStarts();
 
   // Where each map point lies on the reference: its map arc length, through the stations.
   std::vector<double> station_map_s, station_path_s;

@@ -21,7 +21,8 @@ Stats statsOf(std::vector<double> v) {
 }
 
 RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s,
-                          const reference::Polyline* map_centre) {
+                          const reference::Polyline* map_centre,
+                          std::span<const reference::MapInterval> map_undrivable_s_m) {
   RunMetrics m;
   auto accumulate = [](ErrorMetrics& e, const TraceRow& r) {
     const double lat = std::abs(r.lateral_error_m), lon = std::abs(r.longitudinal_error_m);
@@ -77,9 +78,11 @@ RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s,
     std::vector<Eigen::Vector2d> points;
     points.reserve(trace.size());
     for (const auto& r : trace) points.emplace_back(r.z[kX], r.z[kY]);
-    const reference::LaneErrorStats lane = reference::laneErrors(*map_centre, points);
+    const reference::LaneErrorStats lane =
+        reference::laneErrors(*map_centre, points, map_undrivable_s_m);
     m.lane_error_mean_m = lane.mean_m;
     m.lane_error_max_m = lane.max_m;
+    m.lane_error_max_drivable_m = lane.max_drivable_m;
   }
   m.controller_step_us = statsOf(times);
   m.control_steps = static_cast<int>(trace.size());

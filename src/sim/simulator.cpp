@@ -600,7 +600,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  out.metrics = computeMetrics(out.trace, dt, spec.map_centre.get());
+  out.metrics = computeMetrics(out.trace, dt, spec.map_centre.get(), spec.map_undrivable_s_m);
   out.metrics.max_lateral_accel_mps2 = max_lat;
   out.metrics.max_abs_long_accel_mps2 = max_long;
   plant->rollExtremes(out.metrics);

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "truckmpc/common/data_path.hpp"
 #include "truckmpc/common/types.hpp"
 #include "truckmpc/reference/lane_fit.hpp"
 
@@ -108,6 +110,22 @@ TEST(LaneErrors, KnownOffsetFromStraightAndCircularMaps) {
   e = laneErrors(Polyline(circle), truck);
   EXPECT_NEAR(e.mean_m, 0.085, 3e-4);
   EXPECT_NEAR(e.max_m, 0.12, 3e-4);
+  EXPECT_NEAR(e.max_drivable_m, 0.12, 3e-4);  // nothing excluded
+}
+
+// The drivable max leaves out the points whose projection falls in an excluded interval: a
+// truck 0.17 m off a straight map, 0.6 m off between x = 40 and 50 m.
+TEST(LaneErrors, DrivableMaxLeavesOutTheExcludedSections) {
+  const Polyline line({{0, 0}, {100, 0}});
+  std::vector<V2> truck;
+  for (int i = 0; i <= 100; ++i)
+    truck.push_back({i * 0.9, i * 0.9 >= 40 && i * 0.9 <= 50 ? 0.6 : -0.17});
+  const std::vector<MapInterval> undrivable = {{39.0, 51.0}};
+  const LaneErrorStats e = laneErrors(line, truck, undrivable);
+  EXPECT_NEAR(e.max_m, 0.6, 1e-12);
+  EXPECT_NEAR(e.max_drivable_m, 0.17, 1e-12);
+  const std::vector<MapInterval> elsewhere = {{60.0, 70.0}};
+  EXPECT_NEAR(laneErrors(line, truck, elsewhere).max_drivable_m, 0.6, 1e-12);
 }
 
 // A clothoid (0 -> 1/40 m over 60 m), an arc of radius 40 m, a clothoid back to straight: within
@@ -186,6 +204,35 @@ TEST(LaneFit, CornerTighterThanTheTruckIsReportedAndLeastDeviation) {
   EXPECT_NE(line.find("corner.csv"), std::string::npos);
   EXPECT_NE(line.find("not drivable"), std::string::npos);
   EXPECT_NE(line.find("0.1213"), std::string::npos) << line;
+}
+
+// The shipped real roads (measured maps, noise 0.05 m, the suite's options): wherever drivable,
+// the reference keeps within the tolerance of the map also between the stations, measured every
+// 0.1 m here (the fit checks every 0.25 m). The first fit left it by up to 1 mm on Hhr and Munich
+// (the spline between stations); the band is narrowed there and refitted.
+TEST(LaneFit, ShippedRoadsStayWithinTheToleranceBetweenStations) {
+  for (const char* f :
+       {"Norisring_centre.csv", "DEU_Muc_urban_centre.csv", "DEU_Hhr_racetrack_centre.csv"}) {
+    const RoadCsv raw = readRoadCsv(dataPath(std::string("data/roads/") + f));
+    LaneFitOptions o = truckOptions();
+    o.noise_std_m = 0.05;
+    const LaneFit fit = fitLane(raw, o);
+    double worst = 0.0;
+    int hint = -1;
+    for (const PathPoint& p : fit.road.path.sample(0.1)) {
+      const PolylineProjection m = fit.map.project(V2(p.x_m, p.y_m), hint, 30.0);
+      hint = m.segment;
+      bool inside = false;
+      for (const UndrivableSection& sec : fit.undrivable) {
+        inside = inside || (m.s_m >= sec.s_begin_m - 2.0 * o.station_spacing_m &&
+                            m.s_m <= sec.s_end_m + 2.0 * o.station_spacing_m);
+      }
+      if (!inside) worst = std::max(worst, std::abs(m.offset_m));
+    }
+    EXPECT_LE(worst, o.tolerance_m) << f;
+    EXPECT_LE(fit.deviation_max_drivable_m, o.tolerance_m) << f;
+    EXPECT_LE(fit.tightening_passes, 3) << f;
+  }
 }
 
 }  // namespace

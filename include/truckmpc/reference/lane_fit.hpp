@@ -8,7 +8,9 @@
 
 #include <Eigen/Core>
 
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "truckmpc/reference/path.hpp"
@@ -129,6 +131,9 @@ struct LaneFit {
   std::vector<UndrivableSection> undrivable;  ///< in driving order
   int qp_solves = 0;                          ///< QPs solved (windows x iterations)
   int qp_failures = 0;                        ///< QPs without a solution (fell back to a soft band)
+  /// Refits with the band narrowed where the path between two stations left the tolerance
+  /// (0: the first fit held it everywhere drivable; at most 3) [-].
+  int tightening_passes = 0;
 };
 
 /// Fits the reference to raw map points. Throws std::invalid_argument naming the file for a bad
@@ -143,11 +148,18 @@ std::string describeUndrivable(const std::string& file, const UndrivableSection&
 /// Lane-error statistics of points (in driving order) against a map lane [m].
 struct LaneErrorStats {
   double mean_m = 0.0, max_m = 0.0;  ///< of |distance to the lane centre|
+  /// The max over the points whose projection lies outside the `excluded` arc-length intervals
+  /// (the map's undrivable sections): what the truck can be asked to hold [m].
+  double max_drivable_m = 0.0;
   int samples = 0;
 };
 
+/// An interval [begin, end] of arc length along the map's lane centre [m].
+using MapInterval = std::pair<double, double>;
+
 /// The distance of each point to the lane centre, projected on the map polyline (a point is
 /// searched near the previous one's projection, so a route passing near itself is followed).
-LaneErrorStats laneErrors(const Polyline& centre, const std::vector<Eigen::Vector2d>& points);
+LaneErrorStats laneErrors(const Polyline& centre, const std::vector<Eigen::Vector2d>& points,
+                          std::span<const MapInterval> excluded = {});
 
 }  // namespace truckmpc::reference

@@ -238,6 +238,9 @@ struct RunSpec {
   /// the lane error (RunMetrics::lane) is the distance of the plant's true X, Y (the CoG, the
   /// point the controller tracks) to it, at every control step.
   std::shared_ptr<const reference::Polyline> map_centre;
+  /// The map's undrivable sections (arc length along map_centre, widened as the fit's drivable
+  /// deviation is: by two station spacings): RunMetrics::lane_error_max_drivable_m leaves them out.
+  std::vector<reference::MapInterval> map_undrivable_s_m;
 
   /// Throws std::invalid_argument naming the field when a value is not allowed.
   void validate() const;
@@ -328,6 +331,10 @@ struct RunMetrics {
   /// Distance of the plant's CoG to the map's lane centre (RunSpec::map_centre), projected on
   /// the map polyline at every control step: mean and max [m]; NaN without a map.
   double lane_error_mean_m = NAN, lane_error_max_m = NAN;
+  /// The lane error max outside the map's undrivable sections (RunSpec::map_undrivable_s_m):
+  /// where the map is tighter than the truck can steer, the reference leaves the lane centre by
+  /// the deviation the loader reports, and the lane error there is that deviation's [m].
+  double lane_error_max_drivable_m = NAN;
   int qp_failures = 0;
   int fallback_steps = 0;
   Stats controller_step_us;
@@ -338,7 +345,8 @@ struct RunMetrics {
 
 /// Computes the metrics of a trace (one function for every run); with a map, the lane error too.
 RunMetrics computeMetrics(const std::vector<TraceRow>& trace, double dt_s,
-                          const reference::Polyline* map_centre = nullptr);
+                          const reference::Polyline* map_centre = nullptr,
+                          std::span<const reference::MapInterval> map_undrivable_s_m = {});
 
 /// How a run ended.
 enum class RunEnd {
