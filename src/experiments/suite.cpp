@@ -55,6 +55,8 @@ const char* const kTrafficScenarios[] = {"lead_emergency_brake", "stop_and_go", 
 const char* const kStartScenarios[] = {"starts_and_stops", "continuous_curvature"};
 // Lanes of OpenDRIVE road networks (issue 11 items 1, 6), thesis truck only, in their own section.
 const char* const kRoadScenarios[] = {"opendrive_roads"};
+// The GCDC speed range and large initial errors (issue 13 item 5), thesis truck only.
+const char* const kRecoveryScenarios[] = {"speed_and_recovery"};
 
 constexpr double kOffsetSearchMax = 8.0;  // [m]
 // The realistic truck the thesis experiments are repeated on.
@@ -72,6 +74,7 @@ struct Done {
   double time_to_9_9_mps_s = NAN;   ///< first time v_x >= 9.9 m/s (99 % of 10 m/s) [s]
   double end_speed_mps = NAN;       ///< v_x at the end of the run [m/s]
   double end_longitudinal_m = NAN;  ///< along-track error at the end (to a stop: its point) [m]
+  double max_speed_mps = NAN;       ///< largest v_x [m/s]
 };
 
 using detail::fmt;
@@ -128,7 +131,7 @@ void publish(const fs::path& stage, const fs::path& out) {
 
 // Everything the runs produce, for the report.
 struct SuiteData {
-  std::vector<Done> done, realistic, traffic, starts, roads;
+  std::vector<Done> done, realistic, traffic, starts, roads, recovery;
   struct Randomized {
     std::string name;
     std::vector<MonteCarloRow> rows;
@@ -300,6 +303,10 @@ void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
           break;
         }
       }
+      for (const auto& t : r.trace) {
+        row.max_speed_mps =
+            std::isfinite(row.max_speed_mps) ? std::max(row.max_speed_mps, t.z[kVx]) : t.z[kVx];
+      }
       if (!r.trace.empty()) {
         row.end_speed_mps = r.trace.back().z[kVx];
         row.end_longitudinal_m = r.trace.back().longitudinal_error_m;
@@ -333,11 +340,15 @@ void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
   ScenarioOverrides roads;
   roads.name_prefix = "roads/";
   const auto road_files = loadShipped(opt, roads, kRoadScenarios);
+  ScenarioOverrides recovery;
+  recovery.name_prefix = "recovery/";
+  const auto recovery_files = loadShipped(opt, recovery, kRecoveryScenarios);
   runShipped(opt, thesis_files, "", true, &SuiteData::done, d);
   runShipped(opt, realistic_files, "realistic ", false, &SuiteData::realistic, d);
   runShipped(opt, traffic_files, "traffic ", true, &SuiteData::traffic, d);
   runShipped(opt, start_files, "starts ", true, &SuiteData::starts, d);
   runShipped(opt, road_files, "roads ", true, &SuiteData::roads, d);
+  runShipped(opt, recovery_files, "recovery ", true, &SuiteData::recovery, d);
 }
 
 // Randomized traffic (issue 10 item 6): a short Monte Carlo batch of the shipped randomized file
@@ -748,6 +759,46 @@ void reportOpenDriveRoads(std::ostringstream& md, std::vector<Target>& targets,
   mapRoadTable(md, targets, d.roads, "opendrive_roads", "OpenDRIVE ", nullptr);
 }
 
+// The speed range and large initial errors (issue 13 item 5).
+void reportSpeedAndRecovery(std::ostringstream& md, std::vector<Target>& targets,
+                            const SuiteData& d) {
+  md << "\n## Speed, offsets and heading errors (issue 13)\n\n"
+     << "`scenarios/speed_and_recovery.yaml`, table 6.4 weights, the controller's defaults "
+        "(steady-state a_y limit, terminal weight diag(Q_f)). Plant truth: max |a_y|, |a_x| at "
+        "every plant step; jerk of a_x and the steering command's rate at T_s; recovered = "
+        "|lateral error| < 0.1 m for good (— = not by the end). Norisring: the speed limit; the "
+        "profile keeps |a_lat| <= 1.6 m/s² in the bends, so the largest errors are in the bends "
+        "at the same speed whatever the limit.\n\n"
+     << "| run | max v_x | Δy max | recovered after | max a_y | max a_x | max jerk | max steer "
+        "rate | QP failures |\n|---|---|---|---|---|---|---|---|---|\n";
+  auto seconds = [](double t) { return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—"); };
+  for (const auto& r : d.recovery) {
+    const auto& m = r.m;
+    md << "| " << r.spec.name << " | " << fmt(r.max_speed_mps, 1) << " m/s | "
+       << fmt(m.all.lateral_max_m, 3) << " m | " << seconds(m.time_to_trajectory_s) << " | "
+       << fmt(m.max_lateral_accel_mps2, 2) << " m/s² | " << fmt(m.max_abs_long_accel_mps2, 2)
+       << " m/s² | " << fmt(m.max_jerk_mps3, 1) << " m/s³ | " << fmt(m.max_steer_rate_rad_s, 2)
+       << " rad/s | " << m.qp_failures << " |\n";
+    const std::string& v = r.variant;
+    const std::string& n = r.spec.name;
+    const double recovered =
+        std::isfinite(m.time_to_trajectory_s) ? m.time_to_trajectory_s : INFINITY;
+    if (v == "lane_change_25mps") {
+      targets.push_back(targetAtMost(n + ": Δy max <= 0.05 m", m.all.lateral_max_m, 0.05,
+                                     fmt(m.all.lateral_max_m, 4) + " m"));
+    }
+    if (v == "offset_1m_25mps" || v == "offset_3.5m_10mps" || v == "heading_error_20deg") {
+      targets.push_back(targetAtMost(n + ": recovered (|lateral error| < 0.1 m for good)",
+                                     recovered, r.spec.duration_s,
+                                     seconds(m.time_to_trajectory_s)));
+    }
+    targets.push_back(targetAtMost(n + ": |a_y| <= 2 m/s² (plant)", m.max_lateral_accel_mps2, 2.0,
+                                   fmt(m.max_lateral_accel_mps2, 2) + " m/s²"));
+    targets.push_back(targetAtMost(n + ": |a_x| <= 2 m/s² (plant)", m.max_abs_long_accel_mps2, 2.0,
+                                   fmt(m.max_abs_long_accel_mps2, 2) + " m/s²"));
+  }
+}
+
 // Figure 5.2.
 void reportTiming(std::ostringstream& md, std::vector<Target>& /*targets*/, const SuiteData& d,
                   const ThesisFigures& th) {
@@ -1054,6 +1105,7 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   reportSafetyInTraffic(md, targets, d);
   reportStartsAndManoeuvres(md, targets, d);
   reportOpenDriveRoads(md, targets, d);
+  reportSpeedAndRecovery(md, targets, d);
   reportTiming(md, targets, d, th);
   const std::vector<Target> timing_targets = globalTargets(targets, d);
   reportRealisticTruck(md, targets, d, th);

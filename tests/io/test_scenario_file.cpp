@@ -58,6 +58,7 @@ TEST(ShippedScenarios, EveryFileLoadsWithTheExpectedRuns) {
       {"opendrive_roads", 5},
       {"starts_and_stops", 6},
       {"continuous_curvature", 3},
+      {"speed_and_recovery", 13},
   };
   std::set<std::string> on_disk;
   for (const auto& e : fs::directory_iterator(std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios")) {
