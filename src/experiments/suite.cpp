@@ -670,6 +670,11 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
 }
 
 // Section 6.3 (other vehicles) and 6.4 (real roads).
+// A time in the tables, or "—" when there is none (never recovered, never reached).
+std::string seconds(double t) {
+  return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—");
+}
+
 void mapRoadTable(std::ostringstream& md, std::vector<Target>& targets,
                   const std::vector<Done>& done, const std::string& scenario,
                   const std::string& what, const ThesisFigures* th);
@@ -771,7 +776,6 @@ void reportSpeedAndRecovery(std::ostringstream& md, std::vector<Target>& targets
         "at the same speed whatever the limit.\n\n"
      << "| run | max v_x | Δy max | recovered after | max a_y | max a_x | max jerk | max steer "
         "rate | QP failures |\n|---|---|---|---|---|---|---|---|---|\n";
-  auto seconds = [](double t) { return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—"); };
   for (const auto& r : d.recovery) {
     const auto& m = r.m;
     md << "| " << r.spec.name << " | " << fmt(r.max_speed_mps, 1) << " m/s | "
@@ -941,7 +945,6 @@ void reportStartsAndManoeuvres(std::ostringstream& md, std::vector<Target>& targ
         "at the end: v_x and the along-track error to the reference (at a stop: to its point).\n\n"
      << "| run | Δy max | recovered after | max a_y | max a | min v_x | t(9.9 m/s) | v_x at the "
         "end | Δx at the end | QP failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  auto seconds = [](double t) { return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—"); };
   for (const auto& r : d.starts) {
     const auto& m = r.m;
     md << "| " << r.spec.name << " | " << fmt(m.all.lateral_max_m, 4) << " m | "
