@@ -82,5 +82,17 @@ set_tests_properties(replay_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # python3-pytest belong to /usr/bin/python3.
 add_test(NAME sweep_dask
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py)
+# With the Python bindings built, the Dask tasks run in the workers' processes (build/python
+# beside the executable); without them, as a subprocess each.
+if(TRUCKMPC_BUILD_PYTHON)
+  set(TRUCKMPC_DASK_MODULE 1)
+else()
+  set(TRUCKMPC_DASK_MODULE 0)
+endif()
 set_tests_properties(sweep_dask PROPERTIES TIMEOUT 300
-  ENVIRONMENT "TRUCKMPC_CLI=$<TARGET_FILE:truckmpc_app>")
+  ENVIRONMENT "TRUCKMPC_CLI=$<TARGET_FILE:truckmpc_app>;TRUCKMPC_PYTHON_MODULE=${TRUCKMPC_DASK_MODULE}")
+# `truckmpc montecarlo` on a LocalCluster against the local pool, and a killed batch resumed.
+add_test(NAME montecarlo_dask
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_montecarlo_dask.py)
+set_tests_properties(montecarlo_dask PROPERTIES TIMEOUT 300
+  ENVIRONMENT "TRUCKMPC_CLI=$<TARGET_FILE:truckmpc_app>;TRUCKMPC_PYTHON_MODULE=${TRUCKMPC_DASK_MODULE}")

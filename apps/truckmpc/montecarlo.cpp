@@ -1,12 +1,16 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
 #include "commands.hpp"
+#include "dask.hpp"
 #include "progress.hpp"
 #include "truckmpc/experiments/montecarlo.hpp"
 #include "truckmpc/experiments/records.hpp"
@@ -24,30 +28,90 @@ struct MonteCarloArgs {
   long long index = -1;
   std::string plant;
   std::string out;
+  std::string scheduler;
+  bool record = false;
   bool quiet = false;
 };
 
-// The scenario's one run to randomize: the chosen plant (default: the file's first).
-io::ScenarioRun loadBase(const MonteCarloArgs& a) {
-  io::ScenarioOverrides ov;
-  if (a.plant == "bicycle") ov.plants = {sim::PlantKind::kBicycle};
-  if (a.plant == "four_wheel" || a.plant == "four-wheel") ov.plants = {sim::PlantKind::kFourWheel};
-  io::ScenarioFile file = io::loadScenarioFile(a.scenario, ov);
-  if (!file.runs.front().variant.empty()) {
-    throw std::invalid_argument(a.scenario +
-                                ": field 'variants' is not allowed for montecarlo; allowed: a "
-                                "file without variants");
+// The runs of the batch: the stored ones rebuilt from the database, the others run (locally or
+// on Dask) and stored as each one finishes, so that an interrupted batch resumes where it was.
+struct Batch {
+  std::vector<experiments::MonteCarloRow> rows;  // by index
+  std::vector<experiments::MonteCarloRow> now;   // the rows run now (for timing.*)
+  std::uint64_t stored = 0;                      // rows taken from the database
+  DaskTasks tasks;
+  double wall_s = 0.0;
+};
+
+Batch runBatch(const MonteCarloArgs& a, const io::ScenarioRun& base,
+               const experiments::MonteCarloOptions& o, const std::string& sha, io::ResultsDb& db) {
+  const std::vector<std::uint64_t> indices = experiments::monteCarloIndices(o);
+  // Every draw first: ranges without acceptable draws fail before any simulation.
+  try {
+    for (std::uint64_t i : indices) experiments::drawTraffic(base, o.seed, i);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(a.scenario + ": " + e.what());
   }
-  if (!file.runs.front().randomize) {
-    throw std::invalid_argument(a.scenario +
-                                ": field 'randomize' is missing (montecarlo draws its traffic "
-                                "from it; docs/scenarios.md)");
+  Batch b;
+  std::map<std::uint64_t, experiments::MonteCarloRow> rows;
+  std::vector<std::uint64_t> todo;
+  for (std::uint64_t i : indices) {
+    const io::RunRecord key = experiments::monteCarloRecordKey(base, a.scenario, sha, o.seed, i);
+    if (const auto summary = db.storedSummary(key.run_key)) {
+      io::RunRecord r = key;
+      r.summary_json = *summary;
+      rows[i] = experiments::monteCarloRowFromRecord(base, o.seed, r);
+      db.addMember(r.batch, r.run_index, r.run_key);
+      ++b.stored;
+    } else {
+      todo.push_back(i);
+    }
   }
-  return std::move(file.runs.front());
+  ProgressBar bar("montecarlo", todo.size(), a.quiet);
+  std::uint64_t done = 0;
+  auto store = [&](const experiments::MonteCarloRow& row, const io::RunRecord& r) {
+    db.insert(r);
+    rows[row.index] = row;
+    bar.update(++done);
+  };
+  if (!todo.empty() && a.scheduler.empty()) {
+    experiments::runMonteCarloRuns(
+        base, o.seed, todo, o.jobs, [&](const experiments::MonteCarloRow& row) {
+          store(row, experiments::monteCarloRecord(base, a.scenario, sha, o.seed, row));
+          b.now.push_back(row);
+        });
+  } else if (!todo.empty()) {
+    const std::vector<std::string> task = {
+        "montecarlo", std::filesystem::absolute(a.scenario).string(),
+        "--seed",     std::to_string(o.seed),
+        "--plant",    sim::toString(base.spec.plant)};
+    b.tasks = runOnDask(a.scheduler, task, todo, a.out, [&](const io::RunRecord& r) {
+      const io::RunRecord key = experiments::monteCarloRecordKey(
+          base, a.scenario, sha, o.seed, static_cast<std::uint64_t>(r.run_index));
+      if (r.run_key != key.run_key || rows.count(static_cast<std::uint64_t>(r.run_index))) {
+        throw std::runtime_error("run " + std::to_string(r.run_index) +
+                                 " came back from a worker with another key (another software "
+                                 "version or scenario file on that worker?) or twice");
+      }
+      // The row the record holds (checked whole), stored as a local run stores it: the metrics
+      // and parameters of a record sent as JSON are not those of a Monte Carlo record.
+      const experiments::MonteCarloRow row = experiments::monteCarloRowFromRecord(base, o.seed, r);
+      store(row, experiments::monteCarloRecord(base, a.scenario, sha, o.seed, row));
+    });
+  }
+  b.wall_s = bar.elapsedS();
+  if (done != todo.size()) {
+    throw std::runtime_error(std::to_string(todo.size() - done) + " of " +
+                             std::to_string(todo.size()) + " runs did not complete");
+  }
+  for (auto& [i, row] : rows) b.rows.push_back(std::move(row));
+  std::sort(b.now.begin(), b.now.end(),
+            [](const auto& x, const auto& y) { return x.index < y.index; });
+  return b;
 }
 
 int runMonteCarloCommand(const MonteCarloArgs& a) {
-  const io::ScenarioRun base = loadBase(a);
+  const io::ScenarioRun base = experiments::loadMonteCarloBase(a.scenario, a.plant);
   experiments::MonteCarloOptions o;
   o.seed = a.seed.empty() ? base.spec.seed : static_cast<std::uint64_t>(parseSeed(a.seed));
   o.runs = static_cast<std::uint64_t>(a.runs);
@@ -59,43 +123,42 @@ int runMonteCarloCommand(const MonteCarloArgs& a) {
                                 " is out of range; allowed [0, " + std::to_string(a.runs - 1) +
                                 "] (--runs " + std::to_string(a.runs) + ")");
   }
-  // Before the first simulation: an unwritable folder is bad input, not a lost batch.
-  prepareOutDir(a.out, "--out");
   const std::string sha = io::fileSha256(a.scenario);
-  io::ResultsDb db(a.out + "/results.sqlite");
-  std::vector<experiments::MonteCarloRow> rows;
-  double wall = 0.0;
-  {
-    ProgressBar bar("montecarlo", o.only_index >= 0 ? 1 : o.runs, a.quiet);
-    o.progress = [&bar](std::uint64_t d, std::uint64_t) { bar.update(d); };
+  if (a.record) {
+    // One run for a distributed worker: its record on stdout, nothing written.
+    if (a.index < 0) throw std::invalid_argument("--record needs --index");
+    experiments::MonteCarloRow row;
     try {
-      rows = experiments::runMonteCarlo(base, o);
+      row = experiments::runMonteCarloRun(base, o.seed, static_cast<std::uint64_t>(a.index));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(a.scenario + ": " + e.what());
     }
-    wall = bar.elapsedS();
+    std::printf("%s\n",
+                io::recordToJson(experiments::monteCarloRecord(base, a.scenario, sha, o.seed, row))
+                    .c_str());
+    return kExitOk;
   }
-  experiments::writeMonteCarloOutputs(a.out, base, o, rows, wall);
-  // One row per run in DIR/results.sqlite; a run already stored (same inputs) is kept as it is.
-  for (const auto& row : rows) {
-    const io::RunRecord r = experiments::monteCarloRecord(base, a.scenario, sha, o.seed, row);
-    if (db.has(r.run_key)) {
-      db.addMember(r.batch, r.run_index, r.run_key);
-    } else {
-      db.insert(r);
-    }
-  }
-  const int collided = experiments::runsWithCollision(rows);
+  if (a.out.empty()) throw std::invalid_argument("--out is required (or --index I --record)");
+  // Before the first simulation: an unwritable folder is bad input, not a lost batch.
+  prepareOutDir(a.out, "--out");
+  io::ResultsDb db(a.out + "/results.sqlite");
+  const Batch b = runBatch(a, base, o, sha, db);
+  experiments::writeMonteCarloOutputs(a.out, base, o, b.rows, b.now, b.wall_s);
+  const int collided = experiments::runsWithCollision(b.rows);
   if (!a.quiet) {
+    const std::string where = a.scheduler.empty() ? std::to_string(o.jobs) + " jobs"
+                                                  : a.scheduler + ": " + describe(b.tasks);
+    const std::size_t now = b.rows.size() - b.stored;
     std::printf(
-        "montecarlo %s/%s: %zu runs in %.1f s (%.2f runs/s, %d jobs), %d with a collision "
-        "-> %s/{runs.csv,summary.json,timing.json,results.sqlite}\n",
-        base.scenario.c_str(), sim::toString(base.spec.plant), rows.size(), wall,
-        wall > 0.0 ? rows.size() / wall : 0.0, o.jobs, collided, a.out.c_str());
+        "montecarlo %s/%s: %zu runs (%zu run now, %llu already stored) in %.1f s (%.2f runs/s, "
+        "%s), %d with a collision -> %s/{runs.csv,summary.json,timing.json,results.sqlite}\n",
+        base.scenario.c_str(), sim::toString(base.spec.plant), b.rows.size(), now,
+        static_cast<unsigned long long>(b.stored), b.wall_s, b.wall_s > 0.0 ? now / b.wall_s : 0.0,
+        where.c_str(), collided, a.out.c_str());
   }
   if (collided > 0) {
     std::fprintf(stderr, "truckmpc montecarlo: error: %d of %zu runs collided (%s/summary.json)\n",
-                 collided, rows.size(), a.out.c_str());
+                 collided, b.rows.size(), a.out.c_str());
     return kExitCollision;
   }
   return kExitOk;
@@ -120,9 +183,14 @@ Command addMonteCarloCommand(CLI::App& app) {
       ->check(CLI::Range(0LL, 999999LL));
   sub->add_option("--plant", a->plant, "plant: four_wheel or bicycle (default: the file's first)")
       ->check(CLI::IsMember({"four_wheel", "four-wheel", "bicycle"}));
-  sub->add_option("--out", a->out,
-                  "output folder (runs.csv, summary.json, timing.json, timing.csv, results.sqlite)")
-      ->required();
+  sub->add_option(
+      "--out", a->out,
+      "output folder (runs.csv, summary.json, timing.json, timing.csv, results.sqlite)");
+  sub->add_option("--scheduler", a->scheduler,
+                  "run on the Dask cluster of this scheduler, e.g. tcp://host:8786")
+      ->check(checkSchedulerAddress);
+  sub->add_flag("--record", a->record,
+                "with --index: print the run's record (one JSON line) instead of storing it");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no summary line");
   return {sub, [a]() { return runMonteCarloCommand(*a); }};
 }

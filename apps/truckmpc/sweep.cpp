@@ -9,8 +9,8 @@
 #include <string>
 #include <thread>
 
-#include "child.hpp"
 #include "commands.hpp"
+#include "dask.hpp"
 #include "plot.hpp"
 #include "progress.hpp"
 #include "truckmpc/common/data_path.hpp"
@@ -34,50 +34,24 @@ struct SweepArgs {
   bool no_plots = false;
 };
 
-// Runs `todo` on the Dask cluster at `scheduler`: the driver submits one task per run (each
-// `truckmpc sweep FILE --index I --record` on a worker) and prints the records as they finish.
-void runOnDask(const SweepArgs& a, const experiments::Sweep& sweep,
-               const std::vector<std::uint64_t>& todo,
-               const std::function<void(const io::RunRecord&)>& store) {
-  namespace fs = std::filesystem;
-  const std::string driver = dataPath("tools/dask_sweep.py");
-  if (!fs::exists(kPython) || !fs::exists(driver)) {
-    throw std::invalid_argument("--scheduler needs " + std::string(kPython) +
-                                " with Debian's python3-distributed and tools/dask_sweep.py");
-  }
-  const std::string pending = a.out + "/.pending_indices";
-  {
-    std::ofstream f(pending);
-    for (auto i : todo) f << i << "\n";
-    if (!f) throw std::runtime_error(pending + ": cannot be written");
-  }
-  // The index file goes whatever happens (a refused record, a failed driver).
-  struct RemoveOnExit {
-    std::string path;
-    ~RemoveOnExit() {
-      std::error_code ec;
-      std::filesystem::remove(path, ec);
-    }
-  } remove_pending{pending};
-  std::string why;
-  const bool ok = runChildLines(
-      {kPython, driver, "--scheduler", a.scheduler, "--truckmpc", selfExecutable(), "--sweep",
-       fs::absolute(a.sweep).string()},
-      pending,
-      [&](const std::string& line) {
-        io::RunRecord r = io::recordFromJson(line);
-        // A worker with other software or another scenario file gives another key: refused.
+// Runs `todo` on the Dask cluster at `scheduler`: one task per run, each returning the run's
+// record (docs/sweeps.md).
+DaskTasks runSweepOnDask(const SweepArgs& a, const experiments::Sweep& sweep,
+                         const std::vector<std::uint64_t>& todo,
+                         const std::function<void(const io::RunRecord&)>& store) {
+  return runOnDask(
+      a.scheduler, {"sweep", std::filesystem::absolute(a.sweep).string()}, todo, a.out,
+      [&](const io::RunRecord& r) {
+        // A worker with other software or another scenario file gives another key.
         const io::RunRecord expect =
             experiments::sweepRecordKey(sweep, static_cast<std::uint64_t>(r.run_index));
         if (r.run_key != expect.run_key) {
           throw std::runtime_error("run " + std::to_string(r.run_index) +
-                                   " came back from a worker with another key (another "
-                                   "software version or scenario file on that worker?)");
+                                   " came back from a worker with another key (another software "
+                                   "version or scenario file on that worker?)");
         }
         store(r);
-      },
-      why);
-  if (!ok) throw std::runtime_error("the Dask driver failed: " + why);
+      });
 }
 
 bool plotSweep(const std::string& out, const experiments::Sweep& s, std::string& why) {
@@ -122,6 +96,7 @@ int runSweepCommand(const SweepArgs& a) {
       a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   auto bar = std::make_unique<ProgressBar>("sweep " + sweep.name, todo.size(), a.quiet);
   std::uint64_t done = 0;
+  DaskTasks tasks;
   auto store = [&](const io::RunRecord& r) {
     db.insert(r);
     bar->update(++done);
@@ -130,7 +105,7 @@ int runSweepCommand(const SweepArgs& a) {
     if (a.scheduler.empty()) {
       experiments::runSweep(sweep, todo, jobs, store);
     } else {
-      runOnDask(a, sweep, todo, store);
+      tasks = runSweepOnDask(a, sweep, todo, store);
     }
   }
   const double wall = bar->elapsedS();
@@ -152,7 +127,8 @@ int runSweepCommand(const SweepArgs& a) {
         sweep.name.c_str(), static_cast<unsigned long long>(last - first),
         static_cast<unsigned long long>(done), static_cast<unsigned long long>(skipped), wall,
         wall > 0.0 ? done / wall : 0.0,
-        a.scheduler.empty() ? (std::to_string(jobs) + " jobs").c_str() : a.scheduler.c_str(),
+        a.scheduler.empty() ? (std::to_string(jobs) + " jobs").c_str()
+                            : (a.scheduler + ": " + describe(tasks)).c_str(),
         a.out.c_str(), plotted ? (", " + a.out + "/plots/").c_str() : "");
   }
   return kExitOk;
@@ -174,12 +150,7 @@ Command addSweepCommand(CLI::App& app) {
                 "with --index: print the run's record (one JSON line) instead of storing it");
   sub->add_option("--scheduler", a->scheduler,
                   "run on the Dask cluster of this scheduler, e.g. tcp://host:8786")
-      ->check([](const std::string& s) {
-        return s.rfind("tcp://", 0) == 0 || s.rfind("tls://", 0) == 0 ||
-                       s.rfind("inproc://", 0) == 0
-                   ? std::string()
-                   : std::string("--scheduler '" + s + "': allowed: tcp://HOST:PORT");
-      });
+      ->check(checkSchedulerAddress);
   sub->add_flag("--no-plots", a->no_plots, "do not draw plots/ (tools/plot_sweep.py)");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no summary line");
   return {sub, [a]() { return runSweepCommand(*a); }};

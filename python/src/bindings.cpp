@@ -68,4 +68,5 @@ PYBIND11_MODULE(_core, m) {
   bindVehicle(m);
   bindController(m);
   bindScenario(m);
+  bindExperiments(m);
 }

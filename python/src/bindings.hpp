@@ -19,6 +19,7 @@ void bindQp(py::module_& m);
 void bindVehicle(py::module_& m);
 void bindController(py::module_& m);
 void bindScenario(py::module_& m);
+void bindExperiments(py::module_& m);
 
 /// Sets the attributes of `self` named by the keyword arguments (constructors with keywords):
 /// an unknown name is a truckmpc.Error naming it.

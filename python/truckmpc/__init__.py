@@ -41,9 +41,12 @@ from ._core import (  # noqa: F401  (the public API)
     default_truck,
     load_scenario,
     load_vehicle,
+    montecarlo_record,
     read_qps,
     run,
     run_all,
+    software_version,
+    sweep_record,
     write_qps,
 )
 from . import _core
@@ -54,8 +57,8 @@ __all__ = [
     "BicycleModel", "BicycleOptions", "Error", "FourWheelModel", "FourWheelState",
     "MpcController", "MpcResult", "MpcSettings", "OtherVehicle", "QpProblem", "QpResult",
     "QpSettings", "QpsModel", "RunResult", "RunSpec", "ScenarioFile", "ScenarioRun", "Vehicle",
-    "data_path", "default_truck", "load_scenario", "load_vehicle", "read_qps", "run", "run_all",
-    "run_file", "solve_qp", "write_qps",
+    "data_path", "default_truck", "load_scenario", "load_vehicle", "montecarlo_record", "read_qps",
+    "run", "run_all", "run_file", "software_version", "solve_qp", "sweep_record", "write_qps",
 ]
 
 

@@ -35,95 +35,47 @@ int violationsNotCutIn(const std::vector<sim::TraceRow>& trace, const CutInEvent
   return n;
 }
 
-// One CSV line under construction: numbers with 9 significant digits, "nan" for a non-finite
-// metric, an empty cell for a parameter the run does not have.
-class CsvLine {
- public:
-  CsvLine& num(double v) {
-    char b[40];
-    if (std::isfinite(v)) {
-      std::snprintf(b, sizeof b, "%.9g", v);
-    } else {
-      std::snprintf(b, sizeof b, "nan");
-    }
-    return cell(b);
-  }
-  CsvLine& integer(long long v) { return cell(std::to_string(v)); }
-  CsvLine& unsignedInt(std::uint64_t v) { return cell(std::to_string(v)); }
-  CsvLine& empty(int n = 1) {
-    for (int i = 0; i < n; ++i) cell("");
-    return *this;
-  }
-  CsvLine& cell(const std::string& s) {
-    if (!first_) text_ += ',';
-    first_ = false;
-    text_ += s;
-    return *this;
-  }
-  std::string done() const { return text_ + "\n"; }
-
- private:
-  std::string text_;
-  bool first_ = true;
-};
-
 int brakeColumnSets(const io::TrafficRandomization& r) {
   return r.brake.count.hi;
 }
 
-std::string header(const io::TrafficRandomization& r) {
-  CsvLine h;
-  h.cell("index").cell("run_seed").cell("rejected_unavoidable").cell("rejected_inconsistent");
-  h.cell("lead_gap_m").cell("lead_speed_mps").cell("brakes");
-  for (int k = 1; k <= brakeColumnSets(r); ++k) {
-    const std::string b = "brake" + std::to_string(k) + "_";
-    h.cell(b + "drawn_t_s").cell(b + "t_s").cell(b + "decel_mps2").cell(b + "from_speed_mps");
-    h.cell(b + "to_speed_mps");
-    if (r.brake.resume) h.cell(b + "resume_t_s").cell(b + "resume_accel_mps2");
+// The cells of one runs.csv line under construction, with their column names.
+class Cells {
+ public:
+  Cells& num(const std::string& column, double v) { return add(column, true, false, v); }
+  Cells& integer(const std::string& column, double v) { return add(column, true, true, v); }
+  Cells& empty(const std::string& column) { return add(column, false, false, NAN); }
+  std::vector<RunsCsvCell> done() { return std::move(cells_); }
+
+ private:
+  Cells& add(const std::string& column, bool present, bool is_integer, double v) {
+    cells_.push_back({column, present, is_integer, v});
+    return *this;
   }
-  h.cell("cut_in").cell("cut_in_t_s").cell("cut_in_duration_s").cell("cut_in_enter_t_s");
-  h.cell("cut_in_gap_m").cell("cut_in_relative_speed_mps").cell("cut_in_speed_mps");
-  h.cell("collisions").cell("first_collision_s").cell("min_time_to_collision_s");
-  h.cell("min_bumper_gap_m").cell("min_gap_m").cell("min_gap_margin_m");
-  h.cell("safe_distance_violations").cell("violations_not_cut_in").cell("emergency_braking_s");
-  h.cell("min_speed_mps").cell("qp_failures").cell("fallback_steps").cell("ended_in_fallback");
-  h.cell("control_steps").cell("max_abs_long_accel_mps2").cell("max_jerk_mps3");
-  h.cell("lateral_error_max_m");
-  return h.done();
+  std::vector<RunsCsvCell> cells_;
+};
+
+// A cell as runs.csv writes it: numbers with 9 significant digits, "nan" for a non-finite
+// metric, nothing for a parameter the run does not have, integers in full.
+std::string cellText(const RunsCsvCell& c) {
+  if (!c.present) return "";
+  if (c.integer) return std::to_string(static_cast<long long>(c.value));
+  char b[40];
+  if (std::isfinite(c.value)) {
+    std::snprintf(b, sizeof b, "%.9g", c.value);
+  } else {
+    std::snprintf(b, sizeof b, "nan");
+  }
+  return b;
 }
 
-std::string line(const io::TrafficRandomization& r, const MonteCarloRow& row) {
-  const TrafficDraw& d = row.draw;
-  const sim::RunMetrics& m = row.metrics;
-  CsvLine l;
-  l.unsignedInt(row.index).unsignedInt(row.run_seed);
-  l.integer(d.rejected_unavoidable).integer(d.rejected_inconsistent);
-  l.num(d.lead_gap_m).num(d.lead_speed_mps).integer(static_cast<long long>(d.brakes.size()));
-  const int per_brake = r.brake.resume ? 7 : 5;
-  for (int k = 0; k < brakeColumnSets(r); ++k) {
-    if (k >= static_cast<int>(d.brakes.size())) {
-      l.empty(per_brake);
-      continue;
-    }
-    const BrakeEvent& b = d.brakes[k];
-    l.num(b.drawn_t_s).num(b.t_s).num(b.decel_mps2).num(b.from_speed_mps).num(b.to_speed_mps);
-    if (r.brake.resume) l.num(b.resume_t_s).num(b.resume_accel_mps2);
+std::string joined(const std::vector<RunsCsvCell>& cells, bool names) {
+  std::string out;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i > 0) out += ',';
+    out += names ? cells[i].column : cellText(cells[i]);
   }
-  const CutInEvent& c = d.cut_in;
-  l.integer(c.present ? 1 : 0);
-  if (c.present) {
-    l.num(c.t_s).num(c.duration_s).num(c.enter_t_s).num(c.gap_m).num(c.relative_speed_mps);
-    l.num(c.speed_mps);
-  } else {
-    l.empty(6);
-  }
-  l.integer(m.collisions).num(m.first_collision_s).num(m.min_time_to_collision_s);
-  l.num(m.min_bumper_gap_m).num(m.min_gap_m).num(m.min_gap_margin_m);
-  l.integer(m.safe_distance_violations).integer(row.violations_not_cut_in);
-  l.num(m.emergency_braking_s).num(m.min_speed_mps).integer(m.qp_failures);
-  l.integer(m.fallback_steps).integer(row.ended_in_fallback ? 1 : 0).integer(m.control_steps);
-  l.num(m.max_abs_long_accel_mps2).num(m.max_jerk_mps3).num(m.all.lateral_max_m);
-  return l.done();
+  return out + "\n";
 }
 
 nlohmann::ordered_json number(double v) {
@@ -142,7 +94,9 @@ double minFinite(const std::vector<MonteCarloRow>& rows, F f) {
   return best;
 }
 
-std::vector<std::uint64_t> indicesOf(const MonteCarloOptions& o) {
+}  // namespace
+
+std::vector<std::uint64_t> monteCarloIndices(const MonteCarloOptions& o) {
   if (o.runs < 1) throw std::invalid_argument("--runs must be at least 1");
   if (o.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
   if (o.only_index >= 0) {
@@ -157,8 +111,6 @@ std::vector<std::uint64_t> indicesOf(const MonteCarloOptions& o) {
   for (std::uint64_t i = 0; i < o.runs; ++i) all[i] = i;
   return all;
 }
-
-}  // namespace
 
 MonteCarloRow runMonteCarloRun(const io::ScenarioRun& base, std::uint64_t seed,
                                std::uint64_t index) {
@@ -180,51 +132,135 @@ MonteCarloRow runMonteCarloRun(const io::ScenarioRun& base, std::uint64_t seed,
   return row;
 }
 
-std::vector<MonteCarloRow> runMonteCarlo(const io::ScenarioRun& base, const MonteCarloOptions& o) {
-  if (!base.randomize) {
-    throw std::invalid_argument("scenario '" + base.scenario +
-                                "' has no randomize section; montecarlo needs one "
-                                "(docs/scenarios.md)");
-  }
-  const std::vector<std::uint64_t> indices = indicesOf(o);
-  // Every draw first: ranges without acceptable draws fail before any simulation.
-  for (std::uint64_t i : indices) drawTraffic(base, o.seed, i);
-
-  std::vector<MonteCarloRow> rows(indices.size());
+void runMonteCarloRuns(const io::ScenarioRun& base, std::uint64_t seed,
+                       const std::vector<std::uint64_t>& indices, int jobs,
+                       const std::function<void(const MonteCarloRow&)>& done) {
+  if (jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::mutex mu;
   std::exception_ptr error;
-  std::uint64_t done = 0;
   auto worker = [&]() {
     for (;;) {
       const std::size_t k = next.fetch_add(1);
       if (k >= indices.size() || failed.load()) return;
       try {
-        rows[k] = runMonteCarloRun(base, o.seed, indices[k]);
+        MonteCarloRow row = runMonteCarloRun(base, seed, indices[k]);
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failed.load()) done(row);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
         if (!error) error = std::current_exception();
         failed.store(true);
         return;
       }
-      std::lock_guard<std::mutex> lock(mu);
-      ++done;
-      if (o.progress) o.progress(done, indices.size());
     }
   };
-  const int jobs = static_cast<int>(std::min<std::size_t>(o.jobs, indices.size()));
+  const int n = static_cast<int>(std::min<std::size_t>(jobs, indices.size()));
   std::vector<std::thread> pool;
-  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
+  for (int j = 1; j < n; ++j) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+}
+
+std::vector<MonteCarloRow> runMonteCarlo(const io::ScenarioRun& base, const MonteCarloOptions& o) {
+  if (!base.randomize) {
+    throw std::invalid_argument("scenario '" + base.scenario +
+                                "' has no randomize section; montecarlo needs one "
+                                "(docs/scenarios.md)");
+  }
+  const std::vector<std::uint64_t> indices = monteCarloIndices(o);
+  // Every draw first: ranges without acceptable draws fail before any simulation.
+  for (std::uint64_t i : indices) drawTraffic(base, o.seed, i);
+
+  std::vector<MonteCarloRow> rows(indices.size());
+  const std::uint64_t first = indices.front();
+  std::uint64_t done = 0;
+  runMonteCarloRuns(base, o.seed, indices, o.jobs, [&](const MonteCarloRow& row) {
+    rows[row.index - first] = row;
+    if (o.progress) o.progress(++done, indices.size());
+  });
   return rows;
 }
 
+io::ScenarioRun loadMonteCarloBase(const std::string& path, const std::string& plant) {
+  io::ScenarioOverrides ov;
+  if (plant == "bicycle") {
+    ov.plants = {sim::PlantKind::kBicycle};
+  } else if (plant == "four_wheel" || plant == "four-wheel") {
+    ov.plants = {sim::PlantKind::kFourWheel};
+  } else if (!plant.empty()) {
+    throw std::invalid_argument("--plant '" + plant + "': allowed: four_wheel, bicycle");
+  }
+  io::ScenarioFile file = io::loadScenarioFile(path, ov);
+  if (!file.runs.front().variant.empty()) {
+    throw std::invalid_argument(path +
+                                ": field 'variants' is not allowed for montecarlo; allowed: a "
+                                "file without variants");
+  }
+  if (!file.runs.front().randomize) {
+    throw std::invalid_argument(path +
+                                ": field 'randomize' is missing (montecarlo draws its traffic "
+                                "from it; docs/scenarios.md)");
+  }
+  return std::move(file.runs.front());
+}
+
+std::vector<RunsCsvCell> runsCsvCells(const io::ScenarioRun& base, const MonteCarloRow& row) {
+  const io::TrafficRandomization& r = *base.randomize;
+  const TrafficDraw& d = row.draw;
+  const sim::RunMetrics& m = row.metrics;
+  Cells l;
+  l.integer("rejected_unavoidable", d.rejected_unavoidable);
+  l.integer("rejected_inconsistent", d.rejected_inconsistent);
+  l.num("lead_gap_m", d.lead_gap_m).num("lead_speed_mps", d.lead_speed_mps);
+  l.integer("brakes", static_cast<double>(d.brakes.size()));
+  for (int k = 0; k < brakeColumnSets(r); ++k) {
+    const std::string b = "brake" + std::to_string(k + 1) + "_";
+    const bool has = k < static_cast<int>(d.brakes.size());
+    const BrakeEvent e = has ? d.brakes[k] : BrakeEvent{};
+    auto cell = [&](const char* name, double v) { has ? l.num(b + name, v) : l.empty(b + name); };
+    cell("drawn_t_s", e.drawn_t_s);
+    cell("t_s", e.t_s);
+    cell("decel_mps2", e.decel_mps2);
+    cell("from_speed_mps", e.from_speed_mps);
+    cell("to_speed_mps", e.to_speed_mps);
+    if (r.brake.resume) {
+      cell("resume_t_s", e.resume_t_s);
+      cell("resume_accel_mps2", e.resume_accel_mps2);
+    }
+  }
+  const CutInEvent& c = d.cut_in;
+  l.integer("cut_in", c.present ? 1 : 0);
+  auto cut = [&](const char* name, double v) { c.present ? l.num(name, v) : l.empty(name); };
+  cut("cut_in_t_s", c.t_s);
+  cut("cut_in_duration_s", c.duration_s);
+  cut("cut_in_enter_t_s", c.enter_t_s);
+  cut("cut_in_gap_m", c.gap_m);
+  cut("cut_in_relative_speed_mps", c.relative_speed_mps);
+  cut("cut_in_speed_mps", c.speed_mps);
+  l.integer("collisions", m.collisions).num("first_collision_s", m.first_collision_s);
+  l.num("min_time_to_collision_s", m.min_time_to_collision_s);
+  l.num("min_bumper_gap_m", m.min_bumper_gap_m).num("min_gap_m", m.min_gap_m);
+  l.num("min_gap_margin_m", m.min_gap_margin_m);
+  l.integer("safe_distance_violations", m.safe_distance_violations);
+  l.integer("violations_not_cut_in", row.violations_not_cut_in);
+  l.num("emergency_braking_s", m.emergency_braking_s).num("min_speed_mps", m.min_speed_mps);
+  l.integer("qp_failures", m.qp_failures).integer("fallback_steps", m.fallback_steps);
+  l.integer("ended_in_fallback", row.ended_in_fallback ? 1 : 0);
+  l.integer("control_steps", m.control_steps);
+  l.num("max_abs_long_accel_mps2", m.max_abs_long_accel_mps2);
+  l.num("max_jerk_mps3", m.max_jerk_mps3).num("lateral_error_max_m", m.all.lateral_max_m);
+  return l.done();
+}
+
 std::string runsCsv(const io::ScenarioRun& base, const std::vector<MonteCarloRow>& rows) {
-  std::string out = header(*base.randomize);
-  for (const auto& r : rows) out += line(*base.randomize, r);
+  std::string out = "index,run_seed," + joined(runsCsvCells(base, MonteCarloRow{}), true);
+  for (const auto& r : rows) {
+    out += std::to_string(r.index) + "," + std::to_string(r.run_seed) + "," +
+           joined(runsCsvCells(base, r), false);
+  }
   return out;
 }
 
@@ -314,10 +350,10 @@ std::string timingJson(const MonteCarloOptions& o, const std::vector<MonteCarloR
 std::string timingCsv(const std::vector<MonteCarloRow>& rows) {
   std::string out = "index,wall_time_s,controller_step_us_median,controller_step_us_max\n";
   for (const auto& r : rows) {
-    CsvLine l;
-    l.unsignedInt(r.index).num(r.wall_time_s).num(r.metrics.controller_step_us.median);
-    l.num(r.metrics.controller_step_us.max);
-    out += l.done();
+    const std::vector<RunsCsvCell> cells = {{"", true, false, r.wall_time_s},
+                                            {"", true, false, r.metrics.controller_step_us.median},
+                                            {"", true, false, r.metrics.controller_step_us.max}};
+    out += std::to_string(r.index) + "," + joined(cells, false);
   }
   return out;
 }
@@ -325,9 +361,16 @@ std::string timingCsv(const std::vector<MonteCarloRow>& rows) {
 void writeMonteCarloOutputs(const std::string& dir, const io::ScenarioRun& base,
                             const MonteCarloOptions& o, const std::vector<MonteCarloRow>& rows,
                             double wall_time_s) {
+  writeMonteCarloOutputs(dir, base, o, rows, rows, wall_time_s);
+}
+
+void writeMonteCarloOutputs(const std::string& dir, const io::ScenarioRun& base,
+                            const MonteCarloOptions& o, const std::vector<MonteCarloRow>& rows,
+                            const std::vector<MonteCarloRow>& timed_rows, double wall_time_s) {
   // Everything formatted before the first file is written.
   const std::string runs = runsCsv(base, rows), summary = summaryJson(base, o, rows);
-  const std::string timing = timingJson(o, rows, wall_time_s), timing_csv = timingCsv(rows);
+  const std::string timing = timingJson(o, timed_rows, wall_time_s);
+  const std::string timing_csv = timingCsv(timed_rows);
   std::filesystem::create_directories(dir);
   io::writeFileAtomic(dir + "/timing.csv", timing_csv);
   io::writeFileAtomic(dir + "/timing.json", timing);

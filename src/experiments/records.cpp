@@ -10,19 +10,6 @@
 
 namespace truckmpc::experiments {
 
-namespace {
-
-std::vector<std::string> splitCsvLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-}  // namespace
-
 std::string monteCarloBatch(const io::ScenarioRun& base, std::uint64_t seed) {
   return "montecarlo:" + base.scenario + "/" + sim::toString(base.spec.plant) +
          "/seed=" + std::to_string(seed);
@@ -49,28 +36,109 @@ io::RunRecord monteCarloRecord(const io::ScenarioRun& base, const std::string& s
                                const std::string& scenario_sha256, std::uint64_t seed,
                                const MonteCarloRow& row) {
   io::RunRecord r = monteCarloRecordKey(base, scenario_file, scenario_sha256, seed, row.index);
-  // runs.csv's header and this run's line: the drawn traffic up to cut_in_speed_mps, then metrics.
-  const std::string csv = runsCsv(base, {row});
-  const std::size_t nl = csv.find('\n');
-  const std::vector<std::string> head = splitCsvLine(csv.substr(0, nl));
-  const std::vector<std::string> cells = splitCsvLine(csv.substr(nl + 1, csv.size() - nl - 2));
+  // runs.csv's columns after run_seed, at full precision (so that the row can be rebuilt from
+  // the record bit for bit): the drawn traffic up to cut_in_speed_mps, then the metrics.
   nlohmann::ordered_json summary;
   bool metrics = false;
-  for (std::size_t i = 0; i < head.size() && i < cells.size(); ++i) {
-    const std::string& k = head[i];
-    const std::string& v = cells[i];
-    if (k == "index" || k == "run_seed") continue;
-    const double d = v.empty() || v == "nan" ? NAN : std::stod(v);
-    summary[k] = std::isfinite(d) ? nlohmann::ordered_json(d) : nlohmann::ordered_json(nullptr);
-    if (metrics) {
-      r.metrics.emplace_back(k, d);
-    } else if (!v.empty()) {
-      r.params.emplace_back("draw." + k, v == "nan" ? "null" : v);
+  for (const RunsCsvCell& c : runsCsvCells(base, row)) {
+    nlohmann::ordered_json v = nullptr;
+    if (c.present && c.integer) {
+      v = static_cast<long long>(c.value);
+    } else if (c.present && std::isfinite(c.value)) {
+      v = c.value;
     }
-    if (k == "cut_in_speed_mps") metrics = true;
+    summary[c.column] = v;
+    if (metrics) {
+      r.metrics.emplace_back(c.column, c.present ? c.value : NAN);
+    } else if (c.present) {
+      r.params.emplace_back("draw." + c.column, v.dump());
+    }
+    if (c.column == "cut_in_speed_mps") metrics = true;
   }
   r.summary_json = summary.dump();
   return r;
+}
+
+MonteCarloRow monteCarloRowFromRecord(const io::ScenarioRun& base, std::uint64_t seed,
+                                      const io::RunRecord& record) {
+  const std::string what =
+      "stored run " + std::to_string(record.run_index) + " of '" + record.batch + "'";
+  nlohmann::ordered_json j;
+  try {
+    j = nlohmann::ordered_json::parse(record.summary_json);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(what + ": summary_json is not JSON (" + e.what() + ")");
+  }
+  auto num = [&](const std::string& k) {
+    if (!j.contains(k)) throw std::invalid_argument(what + ": field '" + k + "' is missing");
+    const auto& v = j[k];
+    if (!v.is_null() && !v.is_number()) {
+      throw std::invalid_argument(what + ": field '" + k + "' is not a number");
+    }
+    return v.is_null() ? NAN : v.get<double>();
+  };
+  auto count = [&](const std::string& k) { return static_cast<int>(num(k)); };
+  MonteCarloRow row;
+  row.index = static_cast<std::uint64_t>(record.run_index);
+  row.run_seed = runSeed(seed, row.index);
+  TrafficDraw& d = row.draw;
+  d.rejected_unavoidable = count("rejected_unavoidable");
+  d.rejected_inconsistent = count("rejected_inconsistent");
+  d.lead_gap_m = num("lead_gap_m");
+  d.lead_speed_mps = num("lead_speed_mps");
+  const int brakes = count("brakes");
+  if (brakes < 0 || brakes > base.randomize->brake.count.hi) {
+    throw std::invalid_argument(what + ": field 'brakes' is out of range");
+  }
+  for (int k = 1; k <= brakes; ++k) {
+    const std::string b = "brake" + std::to_string(k) + "_";
+    BrakeEvent e;
+    e.drawn_t_s = num(b + "drawn_t_s");
+    e.t_s = num(b + "t_s");
+    e.decel_mps2 = num(b + "decel_mps2");
+    e.from_speed_mps = num(b + "from_speed_mps");
+    e.to_speed_mps = num(b + "to_speed_mps");
+    if (base.randomize->brake.resume) {
+      e.resume_t_s = num(b + "resume_t_s");
+      e.resume_accel_mps2 = num(b + "resume_accel_mps2");
+    }
+    d.brakes.push_back(e);
+  }
+  CutInEvent& c = d.cut_in;
+  c.present = count("cut_in") == 1;
+  if (c.present) {
+    c.t_s = num("cut_in_t_s");
+    c.duration_s = num("cut_in_duration_s");
+    c.enter_t_s = num("cut_in_enter_t_s");
+    c.gap_m = num("cut_in_gap_m");
+    c.relative_speed_mps = num("cut_in_relative_speed_mps");
+    c.speed_mps = num("cut_in_speed_mps");
+  }
+  sim::RunMetrics& m = row.metrics;
+  m.collisions = count("collisions");
+  m.first_collision_s = num("first_collision_s");
+  m.min_time_to_collision_s = num("min_time_to_collision_s");
+  m.min_bumper_gap_m = num("min_bumper_gap_m");
+  m.min_gap_m = num("min_gap_m");
+  m.min_gap_margin_m = num("min_gap_margin_m");
+  m.safe_distance_violations = count("safe_distance_violations");
+  row.violations_not_cut_in = count("violations_not_cut_in");
+  m.emergency_braking_s = num("emergency_braking_s");
+  m.min_speed_mps = num("min_speed_mps");
+  m.qp_failures = count("qp_failures");
+  m.fallback_steps = count("fallback_steps");
+  row.ended_in_fallback = count("ended_in_fallback") == 1;
+  m.control_steps = count("control_steps");
+  m.max_abs_long_accel_mps2 = num("max_abs_long_accel_mps2");
+  m.max_jerk_mps3 = num("max_jerk_mps3");
+  m.all.lateral_max_m = num("lateral_error_max_m");
+  // What the outputs read of the row is what the record holds: the row written back gives the
+  // same record, or the record is not one of this truckmpc (or of this scenario).
+  if (monteCarloRecord(base, record.scenario_file, record.scenario_sha256, seed, row)
+          .summary_json != record.summary_json) {
+    throw std::invalid_argument(what + ": its fields do not rebuild the same row");
+  }
+  return row;
 }
 
 io::RunRecord suiteRecord(const std::string& summary_json, const std::string& run_dir,

@@ -322,6 +322,13 @@ bool ResultsDb::has(const std::string& run_key) const {
   return s.step(impl_->path);
 }
 
+std::optional<std::string> ResultsDb::storedSummary(const std::string& run_key) const {
+  Statement s(impl_->db, "SELECT summary_json FROM runs WHERE run_key = ?1", impl_->path);
+  s.text(1, run_key);
+  if (!s.step(impl_->path)) return std::nullopt;
+  return s.column(0);
+}
+
 void ResultsDb::insert(const RunRecord& r) {
   const std::string& p = impl_->path;
   nlohmann::ordered_json params = nlohmann::ordered_json::object();

@@ -98,6 +98,44 @@ TEST(MonteCarloCli, RowOfTheBatchEqualsTheRunAloneAndJobsDoNotMatter) {
   EXPECT_EQ(s["plant"], "bicycle");
 }
 
+// A database holding some runs of the batch (an interrupted batch, or a smaller one): only the
+// others are run, and the files are those of an uninterrupted run, byte for byte.
+TEST(MonteCarloCli, ABatchResumesFromTheRunsItsDatabaseHolds) {
+  TempDir dir;
+  const std::string common = q(kScenario) + " --plant bicycle --seed 3 --jobs 2";
+  expectCompleted(cli(dir, common + " --runs 8 --quiet --out " + q(dir / "whole")));
+  expectCompleted(cli(dir, common + " --runs 3 --quiet --out " + q(dir / "resumed")));
+  const Outcome again = cli(dir, common + " --runs 8 --out " + q(dir / "resumed"));
+  expectCompleted(again);
+  EXPECT_NE(again.out.find("8 runs (5 run now, 3 already stored)"), std::string::npos) << again.out;
+  EXPECT_EQ(readFile(dir / "resumed/runs.csv"), readFile(dir / "whole/runs.csv"));
+  EXPECT_EQ(readFile(dir / "resumed/summary.json"), readFile(dir / "whole/summary.json"));
+  // timing.* cover the runs run now.
+  EXPECT_EQ(nlohmann::json::parse(readFile(dir / "resumed/timing.json"))["runs"], 5);
+  EXPECT_EQ(lines(readFile(dir / "resumed/timing.csv")).size(), 6u);
+  // Nothing left to run: every row comes from the database.
+  const Outcome third = cli(dir, common + " --runs 8 --out " + q(dir / "resumed"));
+  expectCompleted(third);
+  EXPECT_NE(third.out.find("8 runs (0 run now, 8 already stored)"), std::string::npos) << third.out;
+  EXPECT_EQ(readFile(dir / "resumed/runs.csv"), readFile(dir / "whole/runs.csv"));
+  EXPECT_EQ(readFile(dir / "resumed/summary.json"), readFile(dir / "whole/summary.json"));
+}
+
+TEST(MonteCarloCli, ARecordIsTheRunOfTheBatch) {
+  TempDir dir;
+  const std::string common = q(kScenario) + " --plant bicycle --seed 3 --runs 4";
+  const Outcome rec = cli(dir, common + " --index 2 --record");
+  EXPECT_EQ(rec.code, 0) << rec.err;
+  const auto j = nlohmann::json::parse(rec.out);
+  EXPECT_EQ(j["kind"], "montecarlo");
+  EXPECT_EQ(j["run_index"], 2);
+  EXPECT_EQ(j["batch"], "montecarlo:randomized_traffic/bicycle/seed=3");
+  EXPECT_FALSE(fs::exists(dir / "runs.csv"));
+  const Outcome no_index = cli(dir, common + " --record");
+  EXPECT_EQ(no_index.code, 2);
+  EXPECT_NE(no_index.err.find("--record needs --index"), std::string::npos) << no_index.err;
+}
+
 TEST(MonteCarloCli, SummaryLineOnStdout) {
   TempDir dir;
   const Outcome o =

@@ -6,6 +6,7 @@ Run by ctest (sweep_dask): /usr/bin/python3 -m pytest tests/python/test_sweep_da
 TRUCKMPC_CLI naming the built executable.
 """
 import os
+import shutil
 import signal
 import sqlite3
 import subprocess
@@ -56,9 +57,17 @@ def cluster():
     c.close()
 
 
+# Built with the Python module (build/python next to the executable): every task runs in the
+# worker's own process.
+MODULE = os.environ.get("TRUCKMPC_PYTHON_MODULE", "1") == "1"
+IN_PROCESS = (f"{RUNS} in the workers' processes)" if MODULE
+              else f"0 in the workers' processes, {RUNS} as subprocesses)")
+
+
 def test_dask_results_equal_local_bit_for_bit(local_rows, cluster, tmp_path):
     done = sweep(tmp_path, "--scheduler", cluster.scheduler_address)
     assert "24 run now" in done.stdout, done.stdout + done.stderr
+    assert IN_PROCESS in done.stdout, done.stdout
     got, n = rows(tmp_path / "results.sqlite")
     assert n == RUNS
     # The summaries are the text the runs wrote (doubles in round-trip form) and the metrics the
@@ -85,10 +94,26 @@ def test_a_killed_worker_loses_no_run_and_repeats_none(local_rows, cluster, tmp_
         os.kill(pid, signal.SIGKILL)
     out, err = proc.communicate(timeout=180)
     assert proc.returncode == 0, out + err
+    # At least the victim's task ran twice; the runs that completed ran in the workers.
+    assert IN_PROCESS in out, out
     got, n = rows(tmp_path / "results.sqlite")
     assert n == RUNS  # the unique run_key would make a second insert fail the sweep
     assert [r[0] for r in got] == list(range(RUNS))
     assert got == local_rows
+
+
+def test_without_the_module_the_tasks_run_the_executable(local_rows, cluster, tmp_path):
+    # An executable without build/python beside it and workers that cannot import truckmpc:
+    # each task runs `truckmpc sweep FILE --index I --record`, with the same results.
+    exe = tmp_path / "bin" / "truckmpc"
+    exe.parent.mkdir()
+    shutil.copy2(CLI, exe)
+    done = subprocess.run([str(exe), "sweep", SWEEP, "--out", str(tmp_path / "out"), "--no-plots",
+                           "--scheduler", cluster.scheduler_address],
+                          capture_output=True, text=True, check=True)
+    assert f"0 in the workers' processes, {RUNS} as subprocesses)" in done.stdout, done.stdout
+    got, n = rows(tmp_path / "out" / "results.sqlite")
+    assert n == RUNS and got == local_rows
 
 
 def test_an_interrupted_sweep_resumes_without_loss_or_repeat(local_rows, tmp_path):

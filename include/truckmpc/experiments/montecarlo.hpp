@@ -54,6 +54,36 @@ struct MonteCarloOptions {
   std::function<void(std::uint64_t, std::uint64_t)> progress;
 };
 
+/// The indices of a batch: {only_index} or 0..runs-1. Throws std::invalid_argument for bad
+/// options (runs < 1, jobs < 1, only_index >= runs).
+std::vector<std::uint64_t> monteCarloIndices(const MonteCarloOptions& o);
+
+/// Runs `indices` of the batch seeded `seed` on `jobs` threads; `done` is called (serialised,
+/// from a worker thread, in completion order) with every finished row. Stops at the first
+/// exception (of a run or of `done`) and rethrows it.
+void runMonteCarloRuns(const io::ScenarioRun& base, std::uint64_t seed,
+                       const std::vector<std::uint64_t>& indices, int jobs,
+                       const std::function<void(const MonteCarloRow&)>& done);
+
+/// Loads the one run of a Monte Carlo scenario file: `plant` "bicycle", "four_wheel" (or
+/// "four-wheel"), or empty for the file's first. Throws std::invalid_argument naming the file
+/// for a file with variants or without a randomize section.
+io::ScenarioRun loadMonteCarloBase(const std::string& path, const std::string& plant);
+
+/// One cell of a runs.csv line after `index` and `run_seed`: its column, whether the run has it
+/// (a brake or cut-in the run does not have is an empty cell), whether it is an integer column,
+/// and its value at full precision (runs.csv prints 9 significant digits; NaN prints "nan").
+struct RunsCsvCell {
+  std::string column;
+  bool present = false;
+  bool integer = false;
+  double value = 0.0;
+};
+
+/// The cells of a row's runs.csv line after index and run_seed, in the file's column order (the
+/// same columns for every row of `base`).
+std::vector<RunsCsvCell> runsCsvCells(const io::ScenarioRun& base, const MonteCarloRow& row);
+
 /// Runs the batch; the rows are ordered by index. Throws std::invalid_argument for bad options
 /// or when a run has no acceptable draw (before any run is simulated: the draws are checked
 /// first), and rethrows the first exception of a run after stopping the pool.
@@ -82,5 +112,11 @@ int runsWithCollision(const std::vector<MonteCarloRow>& rows);
 void writeMonteCarloOutputs(const std::string& dir, const io::ScenarioRun& base,
                             const MonteCarloOptions& o, const std::vector<MonteCarloRow>& rows,
                             double wall_time_s);
+
+/// The same, with timing.json and timing.csv of `timed_rows` only (the rows run now when the
+/// others were read back from the results database, which keeps no timings).
+void writeMonteCarloOutputs(const std::string& dir, const io::ScenarioRun& base,
+                            const MonteCarloOptions& o, const std::vector<MonteCarloRow>& rows,
+                            const std::vector<MonteCarloRow>& timed_rows, double wall_time_s);
 
 }  // namespace truckmpc::experiments

@@ -27,6 +27,13 @@ io::RunRecord monteCarloRecord(const io::ScenarioRun& base, const std::string& s
                                const std::string& scenario_sha256, std::uint64_t seed,
                                const MonteCarloRow& row);
 
+/// The row of a stored run (a record of monteCarloRecord, e.g. read back from the database or
+/// sent by a Dask worker), exact: its runs.csv line and its part of summary.json are those of
+/// the row that was run. Not rebuilt: wall_time_s and the controller timings (0). Throws
+/// std::invalid_argument naming the run for a record that does not hold a whole row.
+MonteCarloRow monteCarloRowFromRecord(const io::ScenarioRun& base, std::uint64_t seed,
+                                      const io::RunRecord& record);
+
 /// The record of one run of the suite from its summary.json text (compact or not): kind "suite",
 /// batch "suite", the run's folder under runs/ (`run_dir`) as its one parameter `run`, the
 /// summary's numbers as metrics. `scenario_file` may be empty (a run not from a file: its hash is

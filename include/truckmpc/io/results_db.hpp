@@ -10,6 +10,7 @@
 /// docs/sweeps.md. Every insert is its own transaction: a run is stored whole or not at all.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -78,6 +79,9 @@ class ResultsDb {
 
   /// Whether a run of this key is stored.
   bool has(const std::string& run_key) const;
+  /// The summary_json of the stored run `run_key`; std::nullopt when no run of that key is
+  /// stored (a resumed Monte Carlo batch rebuilds its rows from it).
+  std::optional<std::string> storedSummary(const std::string& run_key) const;
   /// Stores a run and its membership of (batch, run_index), in one transaction. Throws
   /// std::runtime_error when the key is already stored (a run is stored exactly once).
   void insert(const RunRecord& r);
