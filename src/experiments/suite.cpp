@@ -289,8 +289,8 @@ void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
         d.collided_runs.push_back(run.spec.name + " (t = " + fmt(r.metrics.first_collision_s, 2) +
                                   " s)");
       }
-      Done row{run.scenario, run.variant, run.spec.plant,
-               run.spec,     r.metrics,   run.fit_deviation_max_drivable_m};
+      Done row{run.scenario, run.variant, run.spec.plant, run.spec, r.metrics,
+               run.fit_deviation_max_drivable_m};
       for (const auto& t : r.trace) {
         if (t.z[kVx] >= 9.9) {
           row.time_to_9_9_mps_s = t.t_s;
