@@ -10,6 +10,7 @@ import shutil
 import signal
 import sqlite3
 import subprocess
+import sys
 import time
 
 import pytest
@@ -102,15 +103,22 @@ def test_a_killed_worker_loses_no_run_and_repeats_none(local_rows, cluster, tmp_
     assert got == local_rows
 
 
-def test_without_the_module_the_tasks_run_the_executable(local_rows, cluster, tmp_path):
-    # An executable without build/python beside it and workers that cannot import truckmpc:
-    # each task runs `truckmpc sweep FILE --index I --record`, with the same results.
+def test_without_the_module_the_tasks_run_the_executable(local_rows, tmp_path, monkeypatch):
+    # An executable without build/python beside it and workers that cannot import truckmpc
+    # (started without PYTHONPATH): each task runs `truckmpc sweep FILE --index I --record`,
+    # with the same results.
+    # (Spawned workers get this process's sys.path: none of its folders may hold the module.)
+    monkeypatch.delenv("PYTHONPATH", raising=False)
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if not os.path.exists(
+        os.path.join(p, "truckmpc", "__init__.py"))])
     exe = tmp_path / "bin" / "truckmpc"
     exe.parent.mkdir()
     shutil.copy2(CLI, exe)
-    done = subprocess.run([str(exe), "sweep", SWEEP, "--out", str(tmp_path / "out"), "--no-plots",
-                           "--scheduler", cluster.scheduler_address],
-                          capture_output=True, text=True, check=True)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        done = subprocess.run([str(exe), "sweep", SWEEP, "--out", str(tmp_path / "out"),
+                               "--no-plots", "--scheduler", cluster.scheduler_address],
+                              capture_output=True, text=True, check=True)
     assert f"0 in the workers' processes, {RUNS} as subprocesses)" in done.stdout, done.stdout
     got, n = rows(tmp_path / "out" / "results.sqlite")
     assert n == RUNS and got == local_rows
