@@ -1,5 +1,6 @@
 # Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 """Run by the test python_install: the installed package is the one imported, and it works."""
+import json
 import os
 import sys
 
@@ -17,4 +18,8 @@ scenario = tm.load_scenario(tm.data_path("scenarios/straight.yaml"), plant="bicy
 result = tm.run(scenario.runs[0])
 if result.end != "completed" or result.summary["control_steps"] <= 0:
     sys.exit(f"the installed package ran {result.name}: end {result.end}")
-print(f"installed truckmpc at {where} ran {result.name} ({truck.name})")
+# What a Dask worker with the installed module runs (docs/sweeps.md).
+record = json.loads(tm.sweep_record(tm.data_path("tests/data/sweeps/small_sweep.yaml"), 3))
+if record["kind"] != "sweep" or record["run_index"] != 3:
+    sys.exit(f"the installed package's sweep_record gave {record}")
+print(f"installed truckmpc at {where} ran {result.name} ({truck.name}) and run 3 of a sweep")
