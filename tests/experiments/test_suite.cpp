@@ -59,10 +59,12 @@ const Json* findTarget(const Json& targets, const std::string& prefix) {
 // runs the traffic scenarios of issue 10, both prefixed).
 bool thesisTruckRun(const Json& e) {
   const std::string run = e["run"].get<std::string>();
-  // Traffic (issue 10) and the starts, stops and manoeuvres (issue 11) have their own sections
-  // and targets.
-  return run.rfind("realistic_truck/", 0) != 0 && run.rfind("traffic/", 0) != 0 &&
-         run.rfind("starts/", 0) != 0;
+  // Traffic (issue 10), the starts, stops and manoeuvres and the OpenDRIVE lanes (issue 11), the
+  // speed range and large initial errors (issue 13) have their own sections and targets.
+  for (const char* family : {"realistic_truck/", "traffic/", "starts/", "roads/", "recovery/"}) {
+    if (run.rfind(family, 0) == 0) return false;
+  }
+  return true;
 }
 
 bool trafficRun(const Json& e) {
