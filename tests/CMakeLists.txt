@@ -35,9 +35,11 @@ if(TARGET test_io OR TARGET test_sim OR TARGET test_experiments)
 endif()
 
 # The results-database tests read the file back with SQLite itself.
-if(TARGET test_io)
-  target_link_libraries(test_io PRIVATE SQLite::SQLite3)
-endif()
+foreach(t test_io test_experiments)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE SQLite::SQLite3)
+  endif()
+endforeach()
 
 # A downstream project finds the installed package and links it (with the sanitizer runtime when
 # the package was built with it).

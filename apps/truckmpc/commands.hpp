@@ -21,14 +21,15 @@ Command addDemoCommand(CLI::App& app);        // demo.cpp
 Command addMonteCarloCommand(CLI::App& app);  // montecarlo.cpp
 Command addQpCommand(CLI::App& app);          // qp.cpp
 Command addReferencesCommand(CLI::App& app);  // references.cpp
+Command addReportCommand(CLI::App& app);      // report.cpp
 Command addResultsCommand(CLI::App& app);     // results.cpp
 Command addRunCommand(CLI::App& app);         // run.cpp
 Command addSuiteCommand(CLI::App& app);       // suite.cpp
 Command addSweepCommand(CLI::App& app);       // sweep.cpp
 
 /// The names of the subcommands, in the order of the help text.
-inline constexpr const char* kCommandNames[] = {"run",  "suite",      "qp",    "references",
-                                                "demo", "montecarlo", "sweep", "results"};
+inline constexpr const char* kCommandNames[] = {
+    "run", "suite", "qp", "references", "demo", "montecarlo", "sweep", "results", "report"};
 
 /// Exit codes (README, "Exit codes").
 constexpr int kExitOk = 0;

@@ -42,10 +42,10 @@ int main(int argc, char** argv) {
   using namespace truckmpc::app;
   CLI::App app{"truckmpc: model predictive control of an autonomous heavy truck"};
   app.require_subcommand(1);
-  std::vector<Command> commands = {addRunCommand(app),   addSuiteCommand(app),
-                                   addQpCommand(app),    addReferencesCommand(app),
-                                   addDemoCommand(app),  addMonteCarloCommand(app),
-                                   addSweepCommand(app), addResultsCommand(app)};
+  std::vector<Command> commands = {
+      addRunCommand(app),        addSuiteCommand(app),   addQpCommand(app),
+      addReferencesCommand(app), addDemoCommand(app),    addMonteCarloCommand(app),
+      addSweepCommand(app),      addResultsCommand(app), addReportCommand(app)};
   const std::string first = argc > 1 ? argv[1] : "";
   if (argc < 2) {
     std::cerr << "truckmpc: error: a command is required; allowed: " << allowedCommands()

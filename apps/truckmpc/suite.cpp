@@ -11,7 +11,6 @@
 #include "plot.hpp"
 #include "progress.hpp"
 #include "truckmpc/common/data_path.hpp"
-#include "truckmpc/experiments/records.hpp"
 #include "truckmpc/experiments/suite.hpp"
 
 namespace truckmpc::app {
@@ -69,9 +68,8 @@ int runSuiteCommand(const SuiteArgs& a) {
   const experiments::SuiteResult r = experiments::runSuite(o);
   o.progress = nullptr;
   progress.reset();  // ends the bar's line
-  const long long stored = experiments::storeSuiteRuns(a.out, o.scenarios_dir);
-  std::cout << "wrote " << a.out << "/results.json, timing.json and report.md; " << stored
-            << " runs in " << a.out << "/results.sqlite" << std::endl;
+  std::cout << "wrote " << a.out << "/results.sqlite (" << r.stored_runs << " runs) and from it "
+            << a.out << "/results.json, timing.json and report.md" << std::endl;
   if (!a.no_plots && !r.plot_dirs.empty()) {
     if (!a.quiet)
       std::cerr << "drawing the plots of " << r.plot_dirs.size() << " runs ..." << std::endl;

@@ -20,10 +20,13 @@
 #include <vector>
 
 #include "experiments/detail/report_util.hpp"
+#include "experiments/detail/suite_report.hpp"
 #include "io/detail/json_util.hpp"
 #include "truckmpc/common/data_path.hpp"
 #include "truckmpc/experiments/montecarlo.hpp"
+#include "truckmpc/experiments/records.hpp"
 #include "truckmpc/io/replay.hpp"
+#include "truckmpc/io/results_db.hpp"
 #include "truckmpc/io/run_output.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 
@@ -70,6 +73,7 @@ struct Done {
   double time_to_9_9_mps_s = NAN;   ///< first time v_x >= 9.9 m/s (99 % of 10 m/s) [s]
   double end_speed_mps = NAN;       ///< v_x at the end of the run [m/s]
   double end_longitudinal_m = NAN;  ///< along-track error at the end (to a stop: its point) [m]
+  double gnss_nis_mean = NAN;       ///< mean NIS of the GNSS positions (EKF runs; NaN otherwise)
 };
 
 using detail::fmt;
@@ -140,6 +144,17 @@ struct SuiteData {
   std::vector<std::string> run_dirs, failed_runs, collided_runs;
   double wall = 0.0;
 };
+
+// The run families, in run order (results.json's experiments; the database's suite_runs.family
+// and position). A new family of runs is one line here.
+struct Family {
+  std::vector<Done> SuiteData::*runs;
+  const char* name;
+};
+const Family kFamilies[] = {{&SuiteData::done, "thesis"},
+                            {&SuiteData::realistic, "realistic"},
+                            {&SuiteData::traffic, "traffic"},
+                            {&SuiteData::starts, "starts"}};
 
 // The thesis' published figures (data/thesis/chapter6_results.yaml).
 struct T61 {
@@ -289,8 +304,9 @@ void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
         d.collided_runs.push_back(run.spec.name + " (t = " + fmt(r.metrics.first_collision_s, 2) +
                                   " s)");
       }
-      Done row{run.scenario, run.variant, run.spec.plant, run.spec, r.metrics,
-               run.fit_deviation_max_drivable_m};
+      Done row{run.scenario, run.variant, run.spec.plant,
+               run.spec,     r.metrics,   run.fit_deviation_max_drivable_m};
+      row.gnss_nis_mean = r.metrics.estimation.gnss_position.nisMean();
       for (const auto& t : r.trace) {
         if (t.z[kVx] >= 9.9) {
           row.time_to_9_9_mps_s = t.t_s;
@@ -625,7 +641,7 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
         cross += m.estimation.cross_track_rms_m;
         psi += m.estimation.heading_rms_rad;
         v += m.estimation.speed_rms_mps;
-        nis += m.estimation.gnss_position.nisMean();
+        nis += r->gnss_nis_mean;
         ++n;
       }
       if (n == 0) continue;
@@ -966,24 +982,397 @@ std::vector<Target> globalTargets(std::vector<Target>& targets, const SuiteData&
   return timing_targets;
 }
 
-SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir) {
-  SuiteOptions opt = options;
-  opt.out_dir = stage_dir;
-  const auto t_start = Clock::now();
-  const ThesisFigures th = loadThesisFigures();
-  // 1. Load and run.
-  SuiteData d;
-  runThesisExperiments(opt, d);
-  runRandomizedTraffic(opt, d);
-  searchLargestOffset(opt, d);
-  timeAgainstHorizon(opt, d);
-  d.wall = std::chrono::duration<double>(Clock::now() - t_start).count();
-  SuiteResult suite_result;
-  suite_result.plot_dirs = d.run_dirs;
-  suite_result.failed_runs = d.failed_runs;
-  suite_result.collided_runs = d.collided_runs;
+// The suite's database (schema: docs/sweeps.md, "The suite's tables"). Every double goes in as
+// an IEEE double (runs: inside summary_json, whose numbers print back to the same bits; the
+// suite's tables: REAL columns) and comes back bit for bit, so the report printed from the
+// database is the report of the runs.
 
-  // 2. Score and report: results.json (deterministic), timing.json (wall-clock), report.md.
+using io::DbValue;
+
+// The suite's tables the report needs (with runs).
+const char* const kSuiteTables[] = {
+    "runs",         "suite_runs",       "suite_offset_search", "suite_largest_offset",
+    "suite_timing", "suite_randomized", "suite_values"};
+
+// The columns of suite_randomized after its key (batch_position, batch, run_index, run_seed):
+// the metrics of a randomized-traffic run the report reads.
+struct RandomizedColumn {
+  const char* name;
+  double (*get)(const MonteCarloRow&);
+  void (*set)(MonteCarloRow&, double);
+  bool integer;
+};
+#define TRUCKMPC_REAL_COLUMN(name, field)                                                       \
+  RandomizedColumn {                                                                            \
+#name, [](const MonteCarloRow&                                                              \
+                  r) { return static_cast<double>(field); }, [](MonteCarloRow & r,              \
+                                                                double v) { field = v; }, false \
+  }
+#define TRUCKMPC_INT_COLUMN(name, field)                                                             \
+  RandomizedColumn {                                                                                 \
+#name,                                                                                           \
+        [](const MonteCarloRow&                                                                      \
+               r) { return static_cast<double>(field); },                                            \
+                                                       [](MonteCarloRow & r,                         \
+                                                          double                                     \
+                                                              v) { field = static_cast<int>(v); },   \
+                                                                                                true \
+  }
+const RandomizedColumn kRandomizedColumns[] = {
+    TRUCKMPC_INT_COLUMN(collisions, r.metrics.collisions),
+    TRUCKMPC_REAL_COLUMN(first_collision_s, r.metrics.first_collision_s),
+    TRUCKMPC_REAL_COLUMN(min_time_to_collision_s, r.metrics.min_time_to_collision_s),
+    TRUCKMPC_REAL_COLUMN(min_bumper_gap_m, r.metrics.min_bumper_gap_m),
+    TRUCKMPC_REAL_COLUMN(min_gap_m, r.metrics.min_gap_m),
+    TRUCKMPC_REAL_COLUMN(min_gap_margin_m, r.metrics.min_gap_margin_m),
+    TRUCKMPC_INT_COLUMN(safe_distance_violations, r.metrics.safe_distance_violations),
+    TRUCKMPC_INT_COLUMN(violations_not_cut_in, r.violations_not_cut_in),
+    TRUCKMPC_REAL_COLUMN(emergency_braking_s, r.metrics.emergency_braking_s),
+    TRUCKMPC_REAL_COLUMN(min_speed_mps, r.metrics.min_speed_mps),
+    TRUCKMPC_INT_COLUMN(qp_failures, r.metrics.qp_failures),
+    TRUCKMPC_INT_COLUMN(fallback_steps, r.metrics.fallback_steps),
+    RandomizedColumn{"ended_in_fallback",
+                     [](const MonteCarloRow& r) { return r.ended_in_fallback ? 1.0 : 0.0; },
+                     [](MonteCarloRow& r, double v) { r.ended_in_fallback = v != 0.0; }, true},
+    TRUCKMPC_INT_COLUMN(control_steps, r.metrics.control_steps),
+    TRUCKMPC_REAL_COLUMN(max_abs_long_accel_mps2, r.metrics.max_abs_long_accel_mps2),
+    TRUCKMPC_REAL_COLUMN(max_jerk_mps3, r.metrics.max_jerk_mps3),
+    TRUCKMPC_REAL_COLUMN(lateral_error_max_m, r.metrics.all.lateral_max_m),
+};
+#undef TRUCKMPC_REAL_COLUMN
+#undef TRUCKMPC_INT_COLUMN
+
+// Stores the suite in `db_path` (a new file, or a database without a suite): every run as a row
+// of runs (batch "suite", its summary.json) and of suite_runs, and the suite-level results.
+// Returns the runs stored.
+long long storeSuiteData(const SuiteData& d, const std::string& db_path,
+                         const std::string& scenarios_dir) {
+  io::ResultsDb db(db_path);
+  std::vector<std::vector<DbValue>> runs;
+  long long position = 0;
+  for (const Family& f : kFamilies) {
+    for (const Done& r : d.*f.runs) {
+      const auto i = static_cast<std::size_t>(position);
+      if (i >= d.experiments.size() || i >= d.timing_experiments.size() ||
+          d.experiments[i].at("run") != r.spec.name) {
+        throw std::logic_error("suite: run " + r.spec.name + " has no summary at its place");
+      }
+      const std::string file = scenarios_dir + "/" + r.scenario + ".yaml";
+      const io::RunRecord rec = suiteRecord(d.experiments[i].dump(), r.spec.name,
+                                            fs::is_regular_file(file) ? file : "", position);
+      db.insert(rec);
+      const sim::Stats& s = r.m.controller_step_us;
+      runs.push_back({rec.run_key, position, std::string(f.name), r.time_to_9_9_mps_s,
+                      r.end_speed_mps, r.end_longitudinal_m, s.mean, s.median, s.p99, s.max,
+                      r.m.sim_wall_time_s, r.m.real_time_factor});
+      ++position;
+    }
+  }
+  db.insertRows(
+      "suite_runs",
+      {"run_key", "position", "family", "time_to_9_9_mps_s", "end_speed_mps", "end_longitudinal_m",
+       "controller_step_mean_us", "controller_step_median_us", "controller_step_p99_us",
+       "controller_step_max_us", "sim_wall_time_s", "real_time_factor"},
+      runs);
+
+  std::vector<std::vector<DbValue>> offsets;
+  for (const auto& o : d.offsets) {
+    const Json& t = o.at("time_to_trajectory_s");
+    offsets.push_back({static_cast<long long>(offsets.size()),
+                       static_cast<long long>(o.at("lateral_accel_limit").get<bool>()),
+                       o.at("offset_m").get<double>(),
+                       static_cast<long long>(o.at("recovered").get<bool>()),
+                       t.is_null() ? DbValue{} : DbValue{t.get<double>()},
+                       o.at("max_lateral_accel_mps2").get<double>()});
+  }
+  db.insertRows("suite_offset_search",
+                {"position", "lateral_accel_limit", "offset_m", "recovered", "time_to_trajectory_s",
+                 "max_lateral_accel_mps2"},
+                offsets);
+  std::vector<std::vector<DbValue>> largest;
+  for (const auto& [label, v] : d.largest) largest.push_back({label, v.first, v.second});
+  db.insertRows("suite_largest_offset", {"label", "recovered_m", "recovered_within_ay_m"}, largest);
+  std::vector<std::vector<DbValue>> timing;
+  for (const auto& [H, s] : d.timing_rows)
+    timing.push_back({static_cast<long long>(H), s.mean, s.median, s.p99, s.max});
+  db.insertRows("suite_timing", {"horizon", "mean_us", "median_us", "p99_us", "max_us"}, timing);
+
+  std::vector<std::string> columns = {"batch_position", "batch", "run_index", "run_seed"};
+  for (const auto& c : kRandomizedColumns) columns.emplace_back(c.name);
+  std::vector<std::vector<DbValue>> randomized;
+  for (std::size_t b = 0; b < d.randomized.size(); ++b) {
+    for (const MonteCarloRow& r : d.randomized[b].rows) {
+      // The seed's 64 bits as SQLite's signed integer (as runs.seed).
+      std::vector<DbValue> row = {static_cast<long long>(b), d.randomized[b].name,
+                                  static_cast<long long>(r.index),
+                                  static_cast<long long>(r.run_seed)};
+      for (const auto& c : kRandomizedColumns) {
+        const double v = c.get(r);
+        if (c.integer) {
+          row.emplace_back(static_cast<long long>(v));
+        } else {
+          row.emplace_back(v);
+        }
+      }
+      randomized.push_back(std::move(row));
+    }
+  }
+  db.insertRows("suite_randomized", columns, randomized);
+  db.insertRows("suite_values", {"name", "value"}, {{std::string("wall_time_s"), d.wall}});
+  db.endWriteAheadLog();  // one file: OUT/results.sqlite alone is the whole suite
+  return position;
+}
+
+// A cell read back: a REAL (or an INTEGER) as a double, NULL as NaN.
+double realOf(const DbValue& v, const std::string& what) {
+  if (const auto* x = std::get_if<double>(&v)) return *x;
+  if (const auto* i = std::get_if<long long>(&v)) return static_cast<double>(*i);
+  if (std::holds_alternative<std::monostate>(v)) return NAN;
+  throw std::invalid_argument(what + " is text; allowed: a number or NULL");
+}
+long long integerOf(const DbValue& v, const std::string& what) {
+  if (const auto* i = std::get_if<long long>(&v)) return *i;
+  throw std::invalid_argument(what + " is not an integer");
+}
+std::string textOf(const DbValue& v, const std::string& what) {
+  if (const auto* t = std::get_if<std::string>(&v)) return *t;
+  throw std::invalid_argument(what + " is not text");
+}
+
+// A number of a summary: null (a non-finite value) is NaN; an absent key throws.
+double summaryNumber(const Json& j, const char* key) {
+  const Json& v = j.at(key);
+  return v.is_null() ? NAN : v.get<double>();
+}
+
+sim::PlantKind plantOf(const std::string& name) {
+  for (sim::PlantKind p : {sim::PlantKind::kBicycle, sim::PlantKind::kFourWheel}) {
+    if (name == sim::toString(p)) return p;
+  }
+  throw std::invalid_argument("plant '" + name + "' is not allowed; allowed: bicycle, four_wheel");
+}
+
+// A run of the suite from its summary.json (the inverse of io::detail::summaryObject for what
+// the report reads: the run's name, plant, seed, the settings of `parameters` below, every
+// metric of the summary; not all.samples, which the summary does not hold).
+Done doneFromSummary(const Json& j) {
+  Done r;
+  r.scenario = j.at("scenario").get<std::string>();
+  r.variant = j.at("variant").get<std::string>();
+  r.plant = plantOf(j.at("plant").get<std::string>());
+  r.spec.name = j.at("run").get<std::string>();
+  r.spec.plant = r.plant;
+  r.spec.seed = j.at("seed").get<std::uint64_t>();
+  const Json& p = j.at("parameters");
+  r.spec.duration_s = p.at("duration_s").get<double>();
+  r.spec.controller.horizon = p.at("horizon").get<int>();
+  r.spec.controller.dt_s = p.at("dt_s").get<double>();
+  for (int i = 0; i < 6; ++i) {
+    r.spec.controller.q_diag[i] = p.at("q_diag").at(i).get<double>();
+    r.spec.controller.qf_diag[i] = p.at("qf_diag").at(i).get<double>();
+  }
+  for (int i = 0; i < 2; ++i) r.spec.controller.r_diag[i] = p.at("r_diag").at(i).get<double>();
+  r.spec.controller.lateral_accel_limit = p.at("lateral_accel_limit").get<bool>();
+  r.spec.controller.lateral_accel_transient = p.at("lateral_accel_transient").get<bool>();
+  r.spec.initial_lateral_offset_m = p.at("initial_lateral_offset_m").get<double>();
+  r.spec.position_noise_std_m = p.at("position_noise_std_m").get<double>();
+  r.spec.vehicles.resize(p.at("vehicles").get<std::size_t>());
+  sim::RunMetrics& m = r.m;
+  m.all.lateral_mean_m = summaryNumber(j, "lateral_error_mean_m");
+  m.all.lateral_max_m = summaryNumber(j, "lateral_error_max_m");
+  m.all.longitudinal_mean_m = summaryNumber(j, "longitudinal_error_mean_m");
+  m.all.longitudinal_max_m = summaryNumber(j, "longitudinal_error_max_m");
+  const Json& w = j.at("manoeuvre");
+  m.manoeuvre.lateral_mean_m = summaryNumber(w, "lateral_error_mean_m");
+  m.manoeuvre.lateral_max_m = summaryNumber(w, "lateral_error_max_m");
+  m.manoeuvre.longitudinal_mean_m = summaryNumber(w, "longitudinal_error_mean_m");
+  m.manoeuvre.longitudinal_max_m = summaryNumber(w, "longitudinal_error_max_m");
+  m.manoeuvre.samples = w.at("samples").get<int>();
+  m.lane_error_mean_m = summaryNumber(j, "lane_error_mean_m");
+  m.lane_error_max_m = summaryNumber(j, "lane_error_max_m");
+  r.map_deviation_max_m = summaryNumber(j, "reference_map_deviation_max_drivable_m");
+  m.speed_error_max_mps = summaryNumber(j, "speed_error_max_mps");
+  m.max_lateral_accel_mps2 = summaryNumber(j, "max_lateral_accel_mps2");
+  m.max_load_transfer_ratio = summaryNumber(j, "max_load_transfer_ratio");
+  m.wheel_lift_steps = j.at("wheel_lift_steps").get<int>();
+  m.max_roll_rad = summaryNumber(j, "max_roll_rad");
+  m.max_abs_long_accel_mps2 = summaryNumber(j, "max_abs_long_accel_mps2");
+  m.max_jerk_mps3 = summaryNumber(j, "max_jerk_mps3");
+  m.max_steer_rate_rad_s = summaryNumber(j, "max_steer_rate_rad_s");
+  if (j.contains("estimation")) {
+    const Json& e = j.at("estimation");
+    m.estimation.position_rms_m = summaryNumber(e, "position_rms_m");
+    m.estimation.cross_track_rms_m = summaryNumber(e, "cross_track_rms_m");
+    m.estimation.heading_rms_rad = summaryNumber(e, "heading_rms_rad");
+    m.estimation.speed_rms_mps = summaryNumber(e, "speed_rms_mps");
+    m.estimation.yaw_rate_rms_rad_s = summaryNumber(e, "yaw_rate_rms_rad_s");
+    if (e.contains("gnss_position")) {
+      r.gnss_nis_mean = summaryNumber(e.at("gnss_position"), "nis_mean");
+    }
+  }
+  m.min_gap_m = summaryNumber(j, "min_gap_m");
+  m.min_gap_margin_m = summaryNumber(j, "min_gap_margin_m");
+  m.safe_distance_violations = j.at("safe_distance_violations").get<int>();
+  m.collisions = j.at("collisions").get<int>();
+  m.first_collision_s = summaryNumber(j, "first_collision_s");
+  m.min_bumper_gap_m = summaryNumber(j, "min_bumper_gap_m");
+  m.min_time_to_collision_s = summaryNumber(j, "min_time_to_collision_s");
+  m.emergency_braking_s = summaryNumber(j, "emergency_braking_s");
+  m.min_speed_mps = summaryNumber(j, "min_speed_mps");
+  m.time_to_trajectory_s = summaryNumber(j, "time_to_trajectory_s");
+  m.qp_failures = j.at("qp_failures").get<int>();
+  m.fallback_steps = j.at("fallback_steps").get<int>();
+  m.control_steps = j.at("control_steps").get<int>();
+  return r;
+}
+
+// The suite read back from its database (what storeSuiteData wrote).
+SuiteData loadSuiteData(const std::string& path) {
+  const io::ResultsDb db = io::ResultsDb::openReadOnly(path);
+  if (db.schemaVersion() != io::kResultsSchemaVersion) {
+    throw std::invalid_argument(
+        path + ": results schema version " + std::to_string(db.schemaVersion()) +
+        " holds no suite results; allowed: version " + std::to_string(io::kResultsSchemaVersion) +
+        ", the results.sqlite of truckmpc suite (docs/sweeps.md)");
+  }
+  for (const char* t : kSuiteTables) {
+    if (!db.hasTable(t)) {
+      throw std::invalid_argument(path + ": table '" + t +
+                                  "' is missing; allowed: the results.sqlite of truckmpc suite "
+                                  "(schema version " +
+                                  std::to_string(io::kResultsSchemaVersion) + ", docs/sweeps.md)");
+    }
+  }
+  SuiteData d;
+  std::string where = "table suite_runs";
+  try {
+    const io::DbRows runs = db.query(
+        "SELECT s.family, r.summary_json, s.time_to_9_9_mps_s, s.end_speed_mps, "
+        "s.end_longitudinal_m, s.controller_step_mean_us, s.controller_step_median_us, "
+        "s.controller_step_p99_us, s.controller_step_max_us, s.sim_wall_time_s, "
+        "s.real_time_factor FROM suite_runs s LEFT JOIN runs r ON r.run_key = s.run_key ORDER BY "
+        "s.position");
+    if (runs.rows.empty()) {
+      throw std::invalid_argument(
+          "table suite_runs is empty (a database of sweep or montecarlo?); allowed: the "
+          "results.sqlite of truckmpc suite");
+    }
+    for (const auto& row : runs.rows) {
+      const std::string family = textOf(row[0], "suite_runs.family");
+      const Family* f = nullptr;
+      for (const Family& k : kFamilies) {
+        if (family == k.name) f = &k;
+      }
+      if (!f) {
+        std::string allowed;
+        for (const Family& k : kFamilies)
+          allowed += (allowed.empty() ? "" : ", ") + std::string(k.name);
+        throw std::invalid_argument("suite_runs.family '" + family +
+                                    "' is not allowed; allowed: " + allowed);
+      }
+      if (std::holds_alternative<std::monostate>(row[1])) {
+        throw std::invalid_argument("a row of suite_runs has no run of that run_key in runs");
+      }
+      const Json summary = Json::parse(textOf(row[1], "runs.summary_json"));
+      where = "run " + summary.value("run", std::string("?"));
+      Done r = doneFromSummary(summary);
+      r.time_to_9_9_mps_s = realOf(row[2], "time_to_9_9_mps_s");
+      r.end_speed_mps = realOf(row[3], "end_speed_mps");
+      r.end_longitudinal_m = realOf(row[4], "end_longitudinal_m");
+      sim::Stats& s = r.m.controller_step_us;
+      s.mean = realOf(row[5], "controller_step_mean_us");
+      s.median = realOf(row[6], "controller_step_median_us");
+      s.p99 = realOf(row[7], "controller_step_p99_us");
+      s.max = realOf(row[8], "controller_step_max_us");
+      r.m.sim_wall_time_s = realOf(row[9], "sim_wall_time_s");
+      r.m.real_time_factor = realOf(row[10], "real_time_factor");
+      d.experiments.push_back(summary);
+      // timing.json's object of the run (io::detail::timingObject).
+      Json t;
+      t["run"] = r.spec.name;
+      t["controller_step_us"] = {
+          {"mean", s.mean}, {"median", s.median}, {"p99", s.p99}, {"max", s.max}};
+      t["sim_wall_time_s"] = r.m.sim_wall_time_s;
+      t["real_time_factor"] = r.m.real_time_factor;
+      d.timing_experiments.push_back(t);
+      (d.*(f->runs)).push_back(std::move(r));
+    }
+
+    where = "table suite_offset_search";
+    for (const auto& row : db.query("SELECT lateral_accel_limit, offset_m, recovered, "
+                                    "time_to_trajectory_s, max_lateral_accel_mps2 FROM "
+                                    "suite_offset_search ORDER BY position")
+                               .rows) {
+      Json o;
+      o["lateral_accel_limit"] = integerOf(row[0], "lateral_accel_limit") != 0;
+      o["offset_m"] = realOf(row[1], "offset_m");
+      o["recovered"] = integerOf(row[2], "recovered") != 0;
+      o["time_to_trajectory_s"] = io::detail::number(realOf(row[3], "time_to_trajectory_s"));
+      o["max_lateral_accel_mps2"] = realOf(row[4], "max_lateral_accel_mps2");
+      d.offsets.push_back(o);
+    }
+    where = "table suite_largest_offset";
+    for (const auto& row :
+         db.query("SELECT label, recovered_m, recovered_within_ay_m FROM suite_largest_offset")
+             .rows) {
+      d.largest[textOf(row[0], "label")] = {realOf(row[1], "recovered_m"),
+                                            realOf(row[2], "recovered_within_ay_m")};
+    }
+    for (const char* label : {"ay_off", "ay_on"}) {
+      if (!d.largest.count(label))
+        throw std::invalid_argument(std::string("no row of label '") + label + "'");
+    }
+    where = "table suite_timing";
+    for (const auto& row :
+         db.query("SELECT horizon, mean_us, median_us, p99_us, max_us FROM suite_timing ORDER BY "
+                  "horizon")
+             .rows) {
+      const int H = static_cast<int>(integerOf(row[0], "horizon"));
+      sim::Stats s;
+      s.mean = realOf(row[1], "mean_us");
+      s.median = realOf(row[2], "median_us");
+      s.p99 = realOf(row[3], "p99_us");
+      s.max = realOf(row[4], "max_us");
+      d.timing.push_back(
+          {{"horizon", H}, {"median_us", s.median}, {"p99_us", s.p99}, {"max_us", s.max}});
+      d.timing_rows.emplace_back(H, s);
+    }
+    where = "table suite_randomized";
+    std::string sql = "SELECT batch_position, batch, run_index, run_seed";
+    for (const auto& c : kRandomizedColumns) sql += std::string(", ") + c.name;
+    sql += " FROM suite_randomized ORDER BY batch_position, run_index";
+    long long batch_position = -1;
+    for (const auto& row : db.query(sql).rows) {
+      const long long b = integerOf(row[0], "batch_position");
+      if (b != batch_position) {
+        d.randomized.push_back({textOf(row[1], "batch"), {}});
+        batch_position = b;
+      }
+      MonteCarloRow r;
+      r.index = static_cast<std::uint64_t>(integerOf(row[2], "run_index"));
+      r.run_seed = static_cast<std::uint64_t>(integerOf(row[3], "run_seed"));
+      for (std::size_t i = 0; i < std::size(kRandomizedColumns); ++i) {
+        const RandomizedColumn& c = kRandomizedColumns[i];
+        c.set(r, c.integer ? static_cast<double>(integerOf(row[4 + i], c.name))
+                           : realOf(row[4 + i], c.name));
+      }
+      d.randomized.back().rows.push_back(r);
+    }
+    where = "table suite_values";
+    const io::DbRows wall = db.query("SELECT value FROM suite_values WHERE name = 'wall_time_s'");
+    if (wall.rows.size() != 1) throw std::invalid_argument("no row 'wall_time_s'");
+    d.wall = realOf(wall.rows[0][0], "wall_time_s");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(path + ": " + where + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + where + ": " + e.what());
+  }
+  return d;
+}
+
+// 2. Score and report: results.json (deterministic), timing.json (wall-clock), report.md, from
+// the suite's data (read back from its database).
+SuiteReportFiles renderReport(const SuiteData& d, const ThesisFigures& th) {
   Json results;
   results["experiments"] = d.experiments;
   results["offset_search"] = d.offsets;
@@ -1028,12 +1417,62 @@ SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir)
   for (const auto& t : targets) results["targets"].push_back(targetJson(t));
   timing_json["targets"] = Json::array();
   for (const auto& t : timing_targets) timing_json["targets"].push_back(targetJson(t));
-  writeFileAtomic(opt.out_dir + "/results.json", results.dump(2) + "\n");
-  writeFileAtomic(opt.out_dir + "/timing.json", timing_json.dump(2) + "\n");
-  writeFileAtomic(opt.out_dir + "/report.md", md.str());
+  SuiteReportFiles files;
+  files.results_json = results.dump(2) + "\n";
+  files.timing_json = timing_json.dump(2) + "\n";
+  files.report_md = md.str();
+  return files;
+}
+
+// 1. Load and run.
+SuiteData runExperiments(const SuiteOptions& opt) {
+  const auto t_start = Clock::now();
+  SuiteData d;
+  runThesisExperiments(opt, d);
+  runRandomizedTraffic(opt, d);
+  searchLargestOffset(opt, d);
+  timeAgainstHorizon(opt, d);
+  d.wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return d;
+}
+
+SuiteResult runStaged(const SuiteOptions& options, const std::string& stage_dir) {
+  SuiteOptions opt = options;
+  opt.out_dir = stage_dir;
+  loadThesisFigures();  // a bad figures file fails the suite before any run
+  const SuiteData d = runExperiments(opt);
+  SuiteResult suite_result;
+  suite_result.plot_dirs = d.run_dirs;
+  suite_result.failed_runs = d.failed_runs;
+  suite_result.collided_runs = d.collided_runs;
+  // Every run and the suite-level results into the database; the report from what it holds.
+  const std::string db = opt.out_dir + "/results.sqlite";
+  suite_result.stored_runs = storeSuiteData(d, db, opt.scenarios_dir);
+  const SuiteReportFiles files = suiteReportFromDb(db);
+  writeFileAtomic(opt.out_dir + "/results.json", files.results_json);
+  writeFileAtomic(opt.out_dir + "/timing.json", files.timing_json);
+  writeFileAtomic(opt.out_dir + "/report.md", files.report_md);
   return suite_result;
 }
 
 }  // namespace
+
+SuiteReportFiles suiteReportFromDb(const std::string& db_path) {
+  const SuiteData d = loadSuiteData(db_path);
+  return renderReport(d, loadThesisFigures());
+}
+
+namespace detail {
+
+SuiteReportBothWays suiteReportBothWays(const SuiteOptions& options, const std::string& db_path) {
+  const SuiteData d = runExperiments(options);
+  SuiteReportBothWays both;
+  both.from_memory = renderReport(d, loadThesisFigures());
+  both.stored_runs = storeSuiteData(d, db_path, options.scenarios_dir);
+  both.from_db = suiteReportFromDb(db_path);
+  return both;
+}
+
+}  // namespace detail
 
 }  // namespace truckmpc::experiments

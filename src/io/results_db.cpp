@@ -60,6 +60,69 @@ CREATE TABLE batch_members(
   PRIMARY KEY(batch, run_index));
 )sql";
 
+// Version 2 adds the suite's results that its report is written from (docs/sweeps.md): per run
+// of the suite what its summary does not hold, and the suite-level results that are not single
+// runs. A double's column has no declared type: SQLite then stores the IEEE double as it is, bit
+// for bit (a REAL column would store -0.0 as the integer 0); NULL is NaN.
+constexpr const char* kSchemaV2 = R"sql(
+CREATE TABLE suite_runs(
+  run_key TEXT PRIMARY KEY REFERENCES runs(run_key),
+  position INTEGER NOT NULL UNIQUE,
+  family TEXT NOT NULL,
+  time_to_9_9_mps_s,
+  end_speed_mps,
+  end_longitudinal_m,
+  controller_step_mean_us,
+  controller_step_median_us,
+  controller_step_p99_us,
+  controller_step_max_us,
+  sim_wall_time_s,
+  real_time_factor);
+CREATE TABLE suite_offset_search(
+  position INTEGER PRIMARY KEY,
+  lateral_accel_limit INTEGER NOT NULL,
+  offset_m NOT NULL,
+  recovered INTEGER NOT NULL,
+  time_to_trajectory_s,
+  max_lateral_accel_mps2);
+CREATE TABLE suite_largest_offset(
+  label TEXT PRIMARY KEY,
+  recovered_m,
+  recovered_within_ay_m);
+CREATE TABLE suite_timing(
+  horizon INTEGER PRIMARY KEY,
+  mean_us,
+  median_us,
+  p99_us,
+  max_us);
+CREATE TABLE suite_randomized(
+  batch_position INTEGER NOT NULL,
+  batch TEXT NOT NULL,
+  run_index INTEGER NOT NULL,
+  run_seed INTEGER NOT NULL,
+  collisions INTEGER NOT NULL,
+  first_collision_s,
+  min_time_to_collision_s,
+  min_bumper_gap_m,
+  min_gap_m,
+  min_gap_margin_m,
+  safe_distance_violations INTEGER NOT NULL,
+  violations_not_cut_in INTEGER NOT NULL,
+  emergency_braking_s,
+  min_speed_mps,
+  qp_failures INTEGER NOT NULL,
+  fallback_steps INTEGER NOT NULL,
+  ended_in_fallback INTEGER NOT NULL,
+  control_steps INTEGER NOT NULL,
+  max_abs_long_accel_mps2,
+  max_jerk_mps3,
+  lateral_error_max_m,
+  PRIMARY KEY(batch, run_index));
+CREATE TABLE suite_values(
+  name TEXT PRIMARY KEY,
+  value);
+)sql";
+
 std::string utcNow() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -178,6 +241,7 @@ RunRecord recordFromJson(const std::string& text) {
 struct ResultsDb::Impl {
   sqlite3* db = nullptr;
   std::string path;
+  int version = 0;
   ~Impl() {
     if (db) sqlite3_close(db);
   }
@@ -291,18 +355,35 @@ ResultsDb::ResultsDb(const std::string& path, bool read_only) : impl_(std::make_
   if (version == 0 && empty && !read_only) {
     impl_->exec("BEGIN IMMEDIATE");
     impl_->exec(kSchema);
+    impl_->exec(kSchemaV2);
     impl_->exec("INSERT INTO schema_version VALUES (" + std::to_string(kResultsSchemaVersion) +
                 ")");
     impl_->exec("PRAGMA user_version = " + std::to_string(kResultsSchemaVersion));
     impl_->exec("COMMIT");
     version = kResultsSchemaVersion;
   }
-  if (version != kResultsSchemaVersion) {
+  if (version == 1 && !read_only) {
+    // Migration 1 -> 2: the suite's tables are added; the tables of version 1 are unchanged.
+    impl_->exec("BEGIN IMMEDIATE");
+    try {
+      impl_->exec(kSchemaV2);
+      impl_->exec("UPDATE schema_version SET version = " + std::to_string(kResultsSchemaVersion));
+      impl_->exec("PRAGMA user_version = " + std::to_string(kResultsSchemaVersion));
+      impl_->exec("COMMIT");
+    } catch (...) {
+      sqlite3_exec(impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw;
+    }
+    version = kResultsSchemaVersion;
+  }
+  const bool readable_old = read_only && version == 1;
+  if (version != kResultsSchemaVersion && !readable_old) {
     throw std::invalid_argument(
         path + ": results schema version " + std::to_string(version) +
         " is not allowed; allowed: " + std::to_string(kResultsSchemaVersion) +
-        " (PRAGMA user_version; docs/sweeps.md)");
+        " (1 is migrated when opened for writing; PRAGMA user_version; docs/sweeps.md)");
   }
+  impl_->version = version;
   // Write-ahead log: a commit is one append, not a journal copy and three fsyncs; a committed run
   // survives the process being killed (synchronous NORMAL risks the last commits only on a power
   // loss).
@@ -445,6 +526,101 @@ ResultsTable ResultsDb::table(const std::string& where,
     t.rows.push_back(std::move(row));
   }
   return t;
+}
+
+int ResultsDb::schemaVersion() const {
+  return impl_->version;
+}
+
+bool ResultsDb::hasTable(const std::string& name) const {
+  Statement s(impl_->db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1",
+              impl_->path);
+  s.text(1, name);
+  return s.step(impl_->path);
+}
+
+void ResultsDb::insertRows(const std::string& table, const std::vector<std::string>& columns,
+                           const std::vector<std::vector<DbValue>>& rows) {
+  const std::string& p = impl_->path;
+  std::string sql = "INSERT INTO " + quoteIdent(table) + "(";
+  std::string marks;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    sql += (i ? ", " : "") + quoteIdent(columns[i]);
+    marks += (i ? ", ?" : "?") + std::to_string(i + 1);
+  }
+  sql += ") VALUES (" + marks + ")";
+  impl_->exec("BEGIN IMMEDIATE");
+  try {
+    Statement s(impl_->db, sql, p);
+    for (const auto& row : rows) {
+      if (row.size() != columns.size()) {
+        throw std::runtime_error(p + ": a row of " + std::to_string(row.size()) +
+                                 " values for the " + std::to_string(columns.size()) +
+                                 " columns of table " + table);
+      }
+      for (std::size_t i = 0; i < row.size(); ++i) {
+        const int k = static_cast<int>(i + 1);
+        if (const auto* v = std::get_if<long long>(&row[i])) {
+          s.integer(k, *v);
+        } else if (const auto* d = std::get_if<double>(&row[i])) {
+          // NaN is NULL; an infinity is a REAL as any other double.
+          if (std::isnan(*d)) {
+            sqlite3_bind_null(s.get(), k);
+          } else {
+            sqlite3_bind_double(s.get(), k, *d);
+          }
+        } else if (const auto* t = std::get_if<std::string>(&row[i])) {
+          s.text(k, *t);
+        } else {
+          sqlite3_bind_null(s.get(), k);
+        }
+      }
+      s.step(p);
+      s.reset();
+    }
+    impl_->exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void ResultsDb::endWriteAheadLog() {
+  impl_->exec("PRAGMA journal_mode = DELETE");
+}
+
+DbRows ResultsDb::query(const std::string& sql) const {
+  const std::string& p = impl_->path;
+  Statement s(impl_->db, sql, p);
+  if (!sqlite3_stmt_readonly(s.get())) {
+    throw std::invalid_argument(p + ": only a statement that reads is allowed, got '" +
+                                sql.substr(0, 40) + "'");
+  }
+  DbRows out;
+  const int n = sqlite3_column_count(s.get());
+  for (int i = 0; i < n; ++i) out.columns.emplace_back(sqlite3_column_name(s.get(), i));
+  while (s.step(p)) {
+    std::vector<DbValue> row;
+    row.reserve(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      switch (sqlite3_column_type(s.get(), i)) {
+        case SQLITE_INTEGER:
+          row.emplace_back(static_cast<long long>(sqlite3_column_int64(s.get(), i)));
+          break;
+        case SQLITE_FLOAT:
+          row.emplace_back(sqlite3_column_double(s.get(), i));
+          break;
+        case SQLITE_NULL:
+          row.emplace_back(std::monostate{});
+          break;
+        default:
+          row.emplace_back(s.column(i));
+          break;
+      }
+    }
+    out.rows.push_back(std::move(row));
+  }
+  return out;
 }
 
 }  // namespace truckmpc::io

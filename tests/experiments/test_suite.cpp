@@ -4,6 +4,7 @@
 // lateral acceleration is plant truth: the largest |a_y| over every 1 ms plant step of a run).
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,7 +15,11 @@
 #include <sstream>
 #include <string>
 
+#include "experiments/detail/suite_report.hpp"
+#include "support/cli_runner.hpp"
+#include "support/temp_dir.hpp"
 #include "truckmpc/experiments/suite.hpp"
+#include "truckmpc/io/results_db.hpp"
 
 namespace truckmpc::experiments {
 namespace {
@@ -217,6 +222,63 @@ TEST(SuiteTargets, HoldIsTheValueAgainstTheLimitAndTheValuesAreTheRunsTruth) {
     SCOPED_TRACE("noise targets");
     expectNoiseTargetsFromTheRunSummaries();
   }
+}
+
+// Issue 14 item 3: the report is generated from the database. The whole suite is run once; the
+// report rendered from its results in memory (as report.md was written before it came from the
+// database) must equal, byte for byte, the report from the database they were stored in — and
+// so must results.json (every summary's numbers at full precision) and timing.json. Then the
+// report must follow what the database holds.
+TEST(SuiteReport, FromTheDatabaseIsTheReportFromMemoryByteForByte) {
+  truckmpc::testing::TempDir dir;
+  SuiteOptions o;
+  o.scenarios_dir = std::string(TRUCKMPC_SOURCE_DIR) + "/scenarios";
+  o.out_dir = dir / "suite";
+  o.write_runs = false;
+  const std::string db = dir / "results.sqlite";
+  const detail::SuiteReportBothWays both = detail::suiteReportBothWays(o, db);
+  EXPECT_GE(both.stored_runs, 200);
+  EXPECT_EQ(both.from_db.report_md, both.from_memory.report_md);
+  EXPECT_EQ(both.from_db.results_json, both.from_memory.results_json);
+  EXPECT_EQ(both.from_db.timing_json, both.from_memory.timing_json);
+  const Json results = Json::parse(both.from_db.results_json);
+  EXPECT_EQ(static_cast<long long>(results["experiments"].size()), both.stored_runs);
+  for (const char* section :
+       {"## Table 6.1", "## Table 6.2", "## Table 6.3", "## State estimation under noise",
+        "## Section 6.3", "## Section 6.4", "## Safety in traffic", "## Starts, stops",
+        "## Figure 5.2", "## The same experiments on the realistic truck", "## Targets",
+        "Randomized traffic"}) {
+    EXPECT_NE(both.from_db.report_md.find(section), std::string::npos) << section;
+  }
+
+  // `truckmpc report` writes the same three files from the database alone.
+  const truckmpc::testing::Outcome cli = truckmpc::testing::runCli(
+      dir, "report " + truckmpc::testing::q(db) + " --out " + truckmpc::testing::q(dir / "r.md") +
+               " --results-json " + truckmpc::testing::q(dir / "r.json") + " --timing-json " +
+               truckmpc::testing::q(dir / "t.json"));
+  EXPECT_EQ(cli.code, 0) << cli.err;
+  EXPECT_EQ(truckmpc::testing::readFile(dir / "r.md"), both.from_db.report_md);
+  EXPECT_EQ(truckmpc::testing::readFile(dir / "r.json"), both.from_db.results_json);
+  EXPECT_EQ(truckmpc::testing::readFile(dir / "t.json"), both.from_db.timing_json);
+
+  // The report is what the database holds: edit a suite-level value, a timing row and a
+  // randomized-traffic row, and the report shows the edits.
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw,
+                         "UPDATE suite_values SET value = 1234.56 WHERE name = 'wall_time_s';"
+                         "UPDATE suite_timing SET median_us = 9999.0 WHERE horizon = 18;"
+                         "UPDATE suite_randomized SET collisions = 1 WHERE batch_position = 0 AND "
+                         "run_index = 0;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(raw);
+  sqlite3_close(raw);
+  const std::string edited = suiteReportFromDb(db).report_md;
+  EXPECT_NE(edited.find("Suite wall time: 1234.6 s on this machine."), std::string::npos);
+  EXPECT_NE(edited.find("| 18 | 20000 µs | 9999.0 µs |"), std::string::npos);
+  EXPECT_NE(edited.find("| randomized traffic: no run with a collision | 1 | **missed** |"),
+            std::string::npos);
 }
 
 }  // namespace

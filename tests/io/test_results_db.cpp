@@ -170,3 +170,113 @@ TEST(ResultsDb, TheKeyChangesWithEveryInput) {
 
 }  // namespace
 }  // namespace truckmpc::io
+
+namespace truckmpc::io {
+namespace {
+
+std::uint64_t bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+TEST(ResultsDb, RowsOfTheSuiteTablesComeBackBitForBit) {
+  const std::string path = freshDb("rows");
+  const double values[] = {0.1 + 0.2,
+                           std::nextafter(1.0, 2.0),
+                           std::numeric_limits<double>::denorm_min(),
+                           -std::numeric_limits<double>::max(),
+                           20.0,
+                           -0.0,
+                           1.0 / 3.0,
+                           std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()};
+  std::vector<std::vector<DbValue>> rows;
+  for (std::size_t i = 0; i < std::size(values); ++i)
+    rows.push_back({"v" + std::to_string(i), values[i]});
+  rows.push_back({std::string("nan"), std::numeric_limits<double>::quiet_NaN()});
+  {
+    ResultsDb db(path);
+    db.insertRows("suite_values", {"name", "value"}, rows);
+    // A seed's 64 bits in an INTEGER column (as SQLite's signed integer).
+    const std::uint64_t seed = 0xfedcba9876543210ull;
+    db.insertRows(
+        "suite_timing", {"horizon", "mean_us"},
+        {{static_cast<long long>(seed), 1.5}, {std::numeric_limits<long long>::min(), DbValue{}}});
+  }
+  const ResultsDb db = ResultsDb::openReadOnly(path);
+  const DbRows got = db.query("SELECT name, value FROM suite_values ORDER BY rowid");
+  ASSERT_EQ(got.rows.size(), std::size(values) + 1);
+  EXPECT_EQ(got.columns, (std::vector<std::string>{"name", "value"}));
+  for (std::size_t i = 0; i < std::size(values); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(std::get<std::string>(got.rows[i][0]), "v" + std::to_string(i));
+    ASSERT_TRUE(std::holds_alternative<double>(got.rows[i][1]));
+    EXPECT_EQ(bits(std::get<double>(got.rows[i][1])), bits(values[i]));
+  }
+  EXPECT_TRUE(std::holds_alternative<std::monostate>(got.rows.back()[1]));  // NaN is NULL
+  const DbRows t = db.query("SELECT horizon, mean_us FROM suite_timing ORDER BY mean_us DESC");
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(static_cast<std::uint64_t>(std::get<long long>(t.rows[0][0])), 0xfedcba9876543210ull);
+  EXPECT_EQ(std::get<long long>(t.rows[1][0]), std::numeric_limits<long long>::min());
+  EXPECT_TRUE(std::holds_alternative<std::monostate>(t.rows[1][1]));
+  // Reading only: a statement that writes is refused, and so are two statements.
+  EXPECT_THROW(db.query("DELETE FROM suite_values"), std::invalid_argument);
+  EXPECT_THROW(db.query("SELECT 1; SELECT 2"), std::invalid_argument);
+}
+
+TEST(ResultsDb, ARowOfTheWrongWidthStoresNothingOfItsBatch) {
+  const std::string path = freshDb("width");
+  ResultsDb db(path);
+  EXPECT_THROW(db.insertRows("suite_values", {"name", "value"},
+                             {{std::string("a"), 1.0}, {std::string("b")}}),
+               std::runtime_error);
+  EXPECT_TRUE(db.query("SELECT * FROM suite_values").rows.empty());  // "a" rolled back
+}
+
+// A file of schema version 1 (before the suite's tables): this schema without them.
+std::string versionOneFile(const std::string& name) {
+  const std::string path = freshDb(name);
+  {
+    ResultsDb db(path);
+    db.insert(record(0, 1.0, 0.5));
+  }
+  sqlite3* raw = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  const char* sql =
+      "DROP TABLE suite_runs; DROP TABLE suite_offset_search; DROP TABLE suite_largest_offset; "
+      "DROP TABLE suite_timing; DROP TABLE suite_randomized; DROP TABLE suite_values; "
+      "UPDATE schema_version SET version = 1; PRAGMA user_version = 1;";
+  EXPECT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  return path;
+}
+
+TEST(ResultsDb, AVersionOneFileIsReadAsItIsAndMigratedWhenOpenedForWriting) {
+  const std::string path = versionOneFile("v1");
+  {
+    const ResultsDb db = ResultsDb::openReadOnly(path);
+    EXPECT_EQ(db.schemaVersion(), 1);
+    EXPECT_FALSE(db.hasTable("suite_runs"));
+    EXPECT_EQ(db.table("", {"lateral_error_max_m"}).rows.size(), 1u);
+  }
+  {
+    ResultsDb db(path);
+    EXPECT_EQ(db.schemaVersion(), 2);
+    EXPECT_TRUE(db.hasTable("suite_runs"));
+    EXPECT_TRUE(db.has(record(0, 1.0, 0.5).run_key));  // the stored run is kept
+    db.insert(record(1, 2.0, 0.25));
+  }
+  const ResultsDb db = ResultsDb::openReadOnly(path);
+  EXPECT_EQ(db.schemaVersion(), 2);
+  const DbRows v = db.query("SELECT version FROM schema_version");
+  ASSERT_EQ(v.rows.size(), 1u);
+  EXPECT_EQ(std::get<long long>(v.rows[0][0]), 2);
+  const ResultsTable t = db.table("", {"lateral_error_max_m"});
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0].back(), "0.5");
+  EXPECT_EQ(t.rows[1].back(), "0.25");
+}
+
+}  // namespace
+}  // namespace truckmpc::io

@@ -6,6 +6,11 @@
 /// start offset, and the control-step time against the horizon (figure 5.2); written as
 /// results.json and report.md (each row: thesis value | ours | better or worse).
 ///
+/// Two stages: the suite runs every experiment and stores every run and the suite-level results
+/// in OUT/results.sqlite (schema: docs/sweeps.md); then results.json, timing.json and report.md
+/// are generated from what is read back from that database (suiteReportFromDb), so `truckmpc
+/// report DB` regenerates them from a database alone, without running anything.
+///
 /// Outputs: results.json (deterministic: two suites give byte-identical files), timing.json
 /// (the wall-clock figures: control-step time against the horizon, suite wall time, the timing
 /// targets), report.md (both), and runs/<name>/ per run (see run_output.hpp).
@@ -46,7 +51,22 @@ struct SuiteResult {
   std::vector<std::string> failed_runs;
   /// The runs that ended in a collision (failed whatever their QP figures), "name (t = ... s)".
   std::vector<std::string> collided_runs;
+  /// Runs stored in out_dir/results.sqlite (table runs, batch "suite") [-].
+  long long stored_runs = 0;
 };
+
+/// The files of the suite's report, as text.
+struct SuiteReportFiles {
+  std::string report_md;     ///< report.md
+  std::string results_json;  ///< results.json (deterministic)
+  std::string timing_json;   ///< timing.json (the wall-clock figures)
+};
+
+/// The report of a suite from its results database (OUT/results.sqlite of runSuite, or a copy),
+/// read back alone (and the thesis' figures, data/thesis/chapter6_results.yaml). Throws
+/// std::invalid_argument naming the file and what is wrong for a file that is not a suite's
+/// database: absent, foreign, of another schema version, a table missing, no suite in it.
+SuiteReportFiles suiteReportFromDb(const std::string& db_path);
 
 /// Runs the suite; throws std::invalid_argument on a bad scenario or --out folder,
 /// std::runtime_error on I/O.

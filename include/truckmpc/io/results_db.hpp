@@ -12,12 +12,15 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 namespace truckmpc::io {
 
-/// The schema's version; a database written by another version is refused.
-inline constexpr int kResultsSchemaVersion = 1;
+/// The schema's version. Version 2 adds the suite's tables (suite_*) to version 1's: a version-1
+/// file opened for writing is migrated (the tables added, nothing else changed), one opened
+/// read-only is read as it is; any other version is refused.
+inline constexpr int kResultsSchemaVersion = 2;
 
 /// The software version stored with every run (CMake's project version).
 std::string softwareVersion();
@@ -64,6 +67,17 @@ struct ResultsTable {
   std::vector<std::vector<std::string>> rows;
 };
 
+/// A cell of a table read or written by ResultsDb::query and insertRows: NULL, an integer, a
+/// double (stored as SQLite's REAL, an IEEE double: read back bit for bit; NaN is stored as
+/// NULL) or text.
+using DbValue = std::variant<std::monostate, long long, double, std::string>;
+
+/// Rows read back by ResultsDb::query, each cell with the type SQLite stored.
+struct DbRows {
+  std::vector<std::string> columns;
+  std::vector<std::vector<DbValue>> rows;
+};
+
 /// An open results database. Not thread-safe: one writer (the command's main thread).
 class ResultsDb {
  public:
@@ -93,6 +107,23 @@ class ResultsDb {
   /// batch and run_index. Throws std::invalid_argument naming the expression when SQLite rejects
   /// it.
   ResultsTable table(const std::string& where, const std::vector<std::string>& metrics) const;
+
+  /// The schema version of the file (PRAGMA user_version): kResultsSchemaVersion, or 1 for an
+  /// older file opened read-only.
+  int schemaVersion() const;
+  /// Whether the file has a table `name`.
+  bool hasTable(const std::string& name) const;
+  /// Inserts `rows` (each one value per column of `columns`) into `table`, all in one
+  /// transaction (stored whole or not at all). Throws std::runtime_error naming the file.
+  void insertRows(const std::string& table, const std::vector<std::string>& columns,
+                  const std::vector<std::vector<DbValue>>& rows);
+  /// Ends the write-ahead log: the file is then complete on its own (no -wal or -shm file beside
+  /// it, none created by a reader), e.g. to be copied to another machine. A later writer turns
+  /// the log on again.
+  void endWriteAheadLog();
+  /// Runs one SQL statement that reads (a SELECT) and returns its rows. Throws
+  /// std::invalid_argument naming the file when SQLite rejects it.
+  DbRows query(const std::string& sql) const;
 
  private:
   struct Impl;
