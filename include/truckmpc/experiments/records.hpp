@@ -37,6 +37,8 @@ io::RunRecord suiteRecord(const std::string& summary_json, const std::string& ru
 /// Stores every DIR/runs/**/summary.json of a finished suite in DIR/results.sqlite (runs in
 /// path order; the scenario file of a run is SCENARIOS/<scenario>.yaml when it exists). Returns
 /// the number of runs stored.
+/// (`truckmpc suite` does not call it: runSuite stores its runs itself, in run order, with the
+/// suite's tables its report is generated from; suite.hpp, docs/sweeps.md.)
 long long storeSuiteRuns(const std::string& out_dir, const std::string& scenarios_dir);
 
 }  // namespace truckmpc::experiments
