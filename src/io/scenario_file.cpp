@@ -97,6 +97,7 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
   s.steer_rate_max_rad_s = c.number("steer_rate_max_rad_s", -kInf, kInf, s.steer_rate_max_rad_s);
   s.state_error_max = vec<6>(c, "state_error_max", s.state_error_max, -kInf, kInf);
   s.soft_state_bounds = c.boolean("soft_state_bounds", s.soft_state_bounds);
+  s.soft_bound_course = c.boolean("soft_bound_course", s.soft_bound_course);
   s.slack_weight_linear = c.number("slack_weight_linear", -kInf, kInf, s.slack_weight_linear);
   s.slack_weight_quadratic =
       c.number("slack_weight_quadratic", -kInf, kInf, s.slack_weight_quadratic);
@@ -523,6 +524,8 @@ reference::Path readMapRoad(YamlMap& road, const YAML::Node& node, const std::st
                                   " m): refused (field 'road')");
     }
     base.road_warnings.push_back(line);
+    base.spec.map_undrivable_s_m.emplace_back(sec.s_begin_m - 2.0 * o.station_spacing_m,
+                                              sec.s_end_m + 2.0 * o.station_spacing_m);
   }
   base.map_lane = lane;
   base.spec.map_centre = std::shared_ptr<const reference::Polyline>(lane, &lane->centre);
