@@ -58,6 +58,8 @@ const char* const kTrafficScenarios[] = {"lead_emergency_brake", "stop_and_go", 
 const char* const kStartScenarios[] = {"starts_and_stops", "continuous_curvature"};
 // Lanes of OpenDRIVE road networks (issue 11 items 1, 6), thesis truck only, in their own section.
 const char* const kRoadScenarios[] = {"opendrive_roads"};
+// The GCDC speed range and large initial errors (issue 13 item 5), thesis truck only.
+const char* const kRecoveryScenarios[] = {"speed_and_recovery"};
 
 constexpr double kOffsetSearchMax = 8.0;  // [m]
 // The realistic truck the thesis experiments are repeated on.
@@ -75,6 +77,7 @@ struct Done {
   double time_to_9_9_mps_s = NAN;   ///< first time v_x >= 9.9 m/s (99 % of 10 m/s) [s]
   double end_speed_mps = NAN;       ///< v_x at the end of the run [m/s]
   double end_longitudinal_m = NAN;  ///< along-track error at the end (to a stop: its point) [m]
+  double max_speed_mps = NAN;       ///< largest v_x [m/s]
   double gnss_nis_mean = NAN;       ///< mean NIS of the GNSS positions (EKF runs; NaN otherwise)
 };
 
@@ -132,7 +135,7 @@ void publish(const fs::path& stage, const fs::path& out) {
 
 // Everything the runs produce, for the report.
 struct SuiteData {
-  std::vector<Done> done, realistic, traffic, starts, roads;
+  std::vector<Done> done, realistic, traffic, starts, roads, recovery;
   struct Randomized {
     std::string name;
     std::vector<MonteCarloRow> rows;
@@ -153,11 +156,9 @@ struct Family {
   std::vector<Done> SuiteData::*runs;
   const char* name;
 };
-const Family kFamilies[] = {{&SuiteData::done, "thesis"},
-                            {&SuiteData::realistic, "realistic"},
-                            {&SuiteData::traffic, "traffic"},
-                            {&SuiteData::starts, "starts"},
-                            {&SuiteData::roads, "roads"}};
+const Family kFamilies[] = {{&SuiteData::done, "thesis"},     {&SuiteData::realistic, "realistic"},
+                            {&SuiteData::traffic, "traffic"}, {&SuiteData::starts, "starts"},
+                            {&SuiteData::roads, "roads"},     {&SuiteData::recovery, "recovery"}};
 
 // The thesis' published figures (data/thesis/chapter6_results.yaml).
 struct T61 {
@@ -317,6 +318,10 @@ void runShipped(const SuiteOptions& opt, const std::vector<ScenarioFile>& files,
           break;
         }
       }
+      for (const auto& t : r.trace) {
+        row.max_speed_mps =
+            std::isfinite(row.max_speed_mps) ? std::max(row.max_speed_mps, t.z[kVx]) : t.z[kVx];
+      }
       if (!r.trace.empty()) {
         row.end_speed_mps = r.trace.back().z[kVx];
         row.end_longitudinal_m = r.trace.back().longitudinal_error_m;
@@ -350,11 +355,15 @@ void runThesisExperiments(const SuiteOptions& opt, SuiteData& d) {
   ScenarioOverrides roads;
   roads.name_prefix = "roads/";
   const auto road_files = loadShipped(opt, roads, kRoadScenarios);
+  ScenarioOverrides recovery;
+  recovery.name_prefix = "recovery/";
+  const auto recovery_files = loadShipped(opt, recovery, kRecoveryScenarios);
   runShipped(opt, thesis_files, "", true, &SuiteData::done, d);
   runShipped(opt, realistic_files, "realistic ", false, &SuiteData::realistic, d);
   runShipped(opt, traffic_files, "traffic ", true, &SuiteData::traffic, d);
   runShipped(opt, start_files, "starts ", true, &SuiteData::starts, d);
   runShipped(opt, road_files, "roads ", true, &SuiteData::roads, d);
+  runShipped(opt, recovery_files, "recovery ", true, &SuiteData::recovery, d);
 }
 
 // Randomized traffic (issue 10 item 6): a short Monte Carlo batch of the shipped randomized file
@@ -676,6 +685,11 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
 }
 
 // Section 6.3 (other vehicles) and 6.4 (real roads).
+// A time in the tables, or "—" when there is none (never recovered, never reached).
+std::string seconds(double t) {
+  return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—");
+}
+
 void mapRoadTable(std::ostringstream& md, std::vector<Target>& targets,
                   const std::vector<Done>& done, const std::string& scenario,
                   const std::string& what, const ThesisFigures* th);
@@ -763,6 +777,45 @@ void reportOpenDriveRoads(std::ostringstream& md, std::vector<Target>& targets,
         "line at every control step. Max a_y, a_x: plant, at every control step [m/s²]; max jerk "
         "[m/s³].\n\n";
   mapRoadTable(md, targets, d.roads, "opendrive_roads", "OpenDRIVE ", nullptr);
+}
+
+// The speed range and large initial errors (issue 13 item 5).
+void reportSpeedAndRecovery(std::ostringstream& md, std::vector<Target>& targets,
+                            const SuiteData& d) {
+  md << "\n## Speed, offsets and heading errors (issue 13)\n\n"
+     << "`scenarios/speed_and_recovery.yaml`, table 6.4 weights, the controller's defaults "
+        "(steady-state a_y limit, terminal weight diag(Q_f)). Plant truth: max |a_y|, |a_x| at "
+        "every plant step; jerk of a_x and the steering command's rate at T_s; recovered = "
+        "|lateral error| < 0.1 m for good (— = not by the end). Norisring: the speed limit; the "
+        "profile keeps |a_lat| <= 1.6 m/s² in the bends, so the largest errors are in the bends "
+        "at the same speed whatever the limit.\n\n"
+     << "| run | max v_x | Δy max | recovered after | max a_y | max a_x | max jerk | max steer "
+        "rate | QP failures |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : d.recovery) {
+    const auto& m = r.m;
+    md << "| " << r.spec.name << " | " << fmt(r.max_speed_mps, 1) << " m/s | "
+       << fmt(m.all.lateral_max_m, 3) << " m | " << seconds(m.time_to_trajectory_s) << " | "
+       << fmt(m.max_lateral_accel_mps2, 2) << " m/s² | " << fmt(m.max_abs_long_accel_mps2, 2)
+       << " m/s² | " << fmt(m.max_jerk_mps3, 1) << " m/s³ | " << fmt(m.max_steer_rate_rad_s, 2)
+       << " rad/s | " << m.qp_failures << " |\n";
+    const std::string& v = r.variant;
+    const std::string& n = r.spec.name;
+    const double recovered =
+        std::isfinite(m.time_to_trajectory_s) ? m.time_to_trajectory_s : INFINITY;
+    if (v == "lane_change_25mps") {
+      targets.push_back(targetAtMost(n + ": Δy max <= 0.05 m", m.all.lateral_max_m, 0.05,
+                                     fmt(m.all.lateral_max_m, 4) + " m"));
+    }
+    if (v == "offset_1m_25mps" || v == "offset_3.5m_10mps" || v == "heading_error_20deg") {
+      targets.push_back(targetAtMost(n + ": recovered (|lateral error| < 0.1 m for good)",
+                                     recovered, r.spec.duration_s,
+                                     seconds(m.time_to_trajectory_s)));
+    }
+    targets.push_back(targetAtMost(n + ": |a_y| <= 2 m/s² (plant)", m.max_lateral_accel_mps2, 2.0,
+                                   fmt(m.max_lateral_accel_mps2, 2) + " m/s²"));
+    targets.push_back(targetAtMost(n + ": |a_x| <= 2 m/s² (plant)", m.max_abs_long_accel_mps2, 2.0,
+                                   fmt(m.max_abs_long_accel_mps2, 2) + " m/s²"));
+  }
 }
 
 // Figure 5.2.
@@ -907,7 +960,6 @@ void reportStartsAndManoeuvres(std::ostringstream& md, std::vector<Target>& targ
         "at the end: v_x and the along-track error to the reference (at a stop: to its point).\n\n"
      << "| run | Δy max | recovered after | max a_y | max a | min v_x | t(9.9 m/s) | v_x at the "
         "end | Δx at the end | QP failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  auto seconds = [](double t) { return std::isfinite(t) ? fmt(t, 2) + " s" : std::string("—"); };
   for (const auto& r : d.starts) {
     const auto& m = r.m;
     md << "| " << r.spec.name << " | " << fmt(m.all.lateral_max_m, 4) << " m | "
@@ -1106,16 +1158,16 @@ long long storeSuiteData(const SuiteData& d, const std::string& db_path,
       db.insert(rec);
       const sim::Stats& s = r.m.controller_step_us;
       runs.push_back({rec.run_key, position, std::string(f.name), r.time_to_9_9_mps_s,
-                      r.end_speed_mps, r.end_longitudinal_m, s.mean, s.median, s.p99, s.max,
-                      r.m.sim_wall_time_s, r.m.real_time_factor});
+                      r.end_speed_mps, r.end_longitudinal_m, r.max_speed_mps, s.mean, s.median,
+                      s.p99, s.max, r.m.sim_wall_time_s, r.m.real_time_factor});
       ++position;
     }
   }
   db.insertRows(
       "suite_runs",
       {"run_key", "position", "family", "time_to_9_9_mps_s", "end_speed_mps", "end_longitudinal_m",
-       "controller_step_mean_us", "controller_step_median_us", "controller_step_p99_us",
-       "controller_step_max_us", "sim_wall_time_s", "real_time_factor"},
+       "max_speed_mps", "controller_step_mean_us", "controller_step_median_us",
+       "controller_step_p99_us", "controller_step_max_us", "sim_wall_time_s", "real_time_factor"},
       runs);
 
   std::vector<std::vector<DbValue>> offsets;
@@ -1292,7 +1344,8 @@ SuiteData loadSuiteData(const std::string& path) {
   try {
     const io::DbRows runs = db.query(
         "SELECT s.family, r.summary_json, s.time_to_9_9_mps_s, s.end_speed_mps, "
-        "s.end_longitudinal_m, s.controller_step_mean_us, s.controller_step_median_us, "
+        "s.end_longitudinal_m, s.max_speed_mps, s.controller_step_mean_us, "
+        "s.controller_step_median_us, "
         "s.controller_step_p99_us, s.controller_step_max_us, s.sim_wall_time_s, "
         "s.real_time_factor FROM suite_runs s LEFT JOIN runs r ON r.run_key = s.run_key ORDER BY "
         "s.position");
@@ -1323,13 +1376,14 @@ SuiteData loadSuiteData(const std::string& path) {
       r.time_to_9_9_mps_s = realOf(row[2], "time_to_9_9_mps_s");
       r.end_speed_mps = realOf(row[3], "end_speed_mps");
       r.end_longitudinal_m = realOf(row[4], "end_longitudinal_m");
+      r.max_speed_mps = realOf(row[5], "max_speed_mps");
       sim::Stats& s = r.m.controller_step_us;
-      s.mean = realOf(row[5], "controller_step_mean_us");
-      s.median = realOf(row[6], "controller_step_median_us");
-      s.p99 = realOf(row[7], "controller_step_p99_us");
-      s.max = realOf(row[8], "controller_step_max_us");
-      r.m.sim_wall_time_s = realOf(row[9], "sim_wall_time_s");
-      r.m.real_time_factor = realOf(row[10], "real_time_factor");
+      s.mean = realOf(row[6], "controller_step_mean_us");
+      s.median = realOf(row[7], "controller_step_median_us");
+      s.p99 = realOf(row[8], "controller_step_p99_us");
+      s.max = realOf(row[9], "controller_step_max_us");
+      r.m.sim_wall_time_s = realOf(row[10], "sim_wall_time_s");
+      r.m.real_time_factor = realOf(row[11], "real_time_factor");
       d.experiments.push_back(summary);
       // timing.json's object of the run (io::detail::timingObject).
       Json t;
@@ -1445,6 +1499,7 @@ SuiteReportFiles renderReport(const SuiteData& d, const ThesisFigures& th) {
   reportSafetyInTraffic(md, targets, d);
   reportStartsAndManoeuvres(md, targets, d);
   reportOpenDriveRoads(md, targets, d);
+  reportSpeedAndRecovery(md, targets, d);
   reportTiming(md, targets, d, th);
   const std::vector<Target> timing_targets = globalTargets(targets, d);
   reportRealisticTruck(md, targets, d, th);

@@ -72,6 +72,7 @@ CREATE TABLE suite_runs(
   time_to_9_9_mps_s,
   end_speed_mps,
   end_longitudinal_m,
+  max_speed_mps,
   controller_step_mean_us,
   controller_step_median_us,
   controller_step_p99_us,
@@ -401,6 +402,13 @@ bool ResultsDb::has(const std::string& run_key) const {
   Statement s(impl_->db, "SELECT 1 FROM runs WHERE run_key = ?1", impl_->path);
   s.text(1, run_key);
   return s.step(impl_->path);
+}
+
+std::optional<std::string> ResultsDb::storedSummary(const std::string& run_key) const {
+  Statement s(impl_->db, "SELECT summary_json FROM runs WHERE run_key = ?1", impl_->path);
+  s.text(1, run_key);
+  if (!s.step(impl_->path)) return std::nullopt;
+  return s.column(0);
 }
 
 void ResultsDb::insert(const RunRecord& r) {
