@@ -480,11 +480,15 @@ reference::Path readMapRoad(YamlMap& road, const YAML::Node& node, const std::st
   // OpenDRIVE points are exact map geometry, a CSV's are measured.
   o.noise_std_m = road.number("noise_std_m", 0.0, 10.0, type == "csv" ? 0.05 : 0.0);
   o.tolerance_m = road.number("fit_tolerance_m", 0.005, 1.0, o.tolerance_m);
-  // Drivable for this truck: curvature 0.9 tan(delta_max) / L, curvature rate
-  // 0.9 delta_rate_max / (L v_top) (kappa = tan(delta) / L, d kappa / dt >= delta_rate / L).
+  // Drivable for this truck: 0.9 times the curvature of the CoG's path (the reference's
+  // point) at full lock, tan(delta_max) / sqrt(L^2 + l_r^2 tan^2(delta_max)) (not the rear
+  // axle's tan(delta_max) / L: 12 % (thesis truck) and 4.5 % (generic truck) more than full
+  // lock gives at the CoG at delta_max = 0.7 rad, a path the truck could only follow at full lock
+  // or not at all); curvature rate 0.9 delta_rate_max / (L v_top) (d kappa / d delta >= 1 / L where
+  // l_r <= 0.8 L).
   const double L = base.vehicle.chassis.wheelbase();
   const double v_top = topSpeed(node, v_cruise);
-  o.kappa_max_1pm = 0.9 * std::tan(spec.controller.steer_max_rad) / L;
+  o.kappa_max_1pm = 0.9 * base.vehicle.chassis.kinematicCogCurvature(spec.controller.steer_max_rad);
   o.kappa_rate_max_1pm2 = 0.9 * spec.controller.steer_rate_max_rad_s / (L * v_top);
   reference::LaneFit fit;
   try {

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -198,9 +197,15 @@ WindowOutcome solveWindow(const Stations& st, const LaneFitOptions& o, int k0, i
   const double eps = std::pow(2.0 * 3.14159265358979323846 / o.follow_wavelength_m, 6.0);
   // Leaving the band costs far more than any curvature change it buys (lexicographic in effect).
   const double w_dev = 1e3;
+  // The largest excess tau over the band (|d_i - e_i| <= band_i + tau) costs far more again than
+  // the excesses' squares summed over the window: the least-deviation path is the minimax one (a
+  // lane is left at its worst point), the least squares only choose among paths of the same largest
+  // excess.
+  const double w_max = 10.0 * w_dev * h * W;
   const int R = W - 2;  // curvature rows: local stations 1 .. W-2
-  const int nt = soft ? W : 0;
-  const int n = W + nt, n_eq = fixed, n_ineq = R + (R - 1) + (soft ? W : 0);
+  const bool minimax = soft && o.minimax_undrivable;
+  const int nt = soft ? W + (minimax ? 1 : 0) : 0;  // the excesses t_i (and tau)
+  const int n = W + nt, n_eq = fixed, n_ineq = R + (R - 1) + (soft ? W : 0) + (minimax ? 2 * W : 0);
   qp::QpSettings settings;
   settings.max_iterations = 50 * (n + n_ineq);
   qp::QpSolver solver(n, n_eq, n_ineq, settings);
@@ -233,7 +238,10 @@ WindowOutcome solveWindow(const Stations& st, const LaneFitOptions& o, int k0, i
     qp.H.topLeftCorner(W, W).diagonal().array() += 2.0 * eps * h;
     qp.f.head(W) = (2.0 / h) * DG.transpose() * Dk;
     for (int i = 0; i < W; ++i) qp.f(i) += 2.0 * eps * h * (d[k0 + i] - st.e[k0 + i]);
-    if (soft) qp.H.bottomRightCorner(W, W).diagonal().array() = 2.0 * w_dev * h;
+    if (soft) {
+      qp.H.block(W, W, W, W).diagonal().array() = 2.0 * w_dev * h;
+      if (minimax) qp.H(n - 1, n - 1) = 2.0 * w_max;
+    }
     qp.A_eq = Eigen::MatrixXd::Zero(n_eq, n);
     qp.b_eq = Eigen::VectorXd::Zero(n_eq);
     for (int i = 0; i < fixed; ++i) qp.A_eq(i, i) = 1.0;
@@ -257,6 +265,19 @@ WindowOutcome solveWindow(const Stations& st, const LaneFitOptions& o, int k0, i
         qp.C(row, W + i) = -1.0;
         qp.l_c(row) = lo;
         qp.u_c(row) = hi;
+      }
+      if (minimax) {
+        // |d + delta - e| <= band + tau where the band is soft (free rows elsewhere).
+        const int plus = 2 * R - 1 + W + i, minus = plus + W;
+        qp.l_c(plus) = qp.l_c(minus) = -1e30;
+        qp.u_c(plus) = qp.u_c(minus) = 1e30;
+        if (!soft_mask || (*soft_mask)[k0 + i]) {
+          qp.C(plus, i) = qp.C(minus, i) = 1.0;
+          qp.C(plus, n - 1) = -1.0;
+          qp.C(minus, n - 1) = 1.0;
+          qp.u_c(plus) = hi;
+          qp.l_c(minus) = lo;
+        }
       }
       if (soft && (!soft_mask || (*soft_mask)[k0 + i])) {
         qp.l(i) = -trust_m;
@@ -412,7 +433,7 @@ void collectUndrivable(const Stations& st, const Polyline& map, const std::vecto
   }
 }
 
-// Reference-to-map deviation, measured on the fitted path every 0.25 m. Returns the pieces
+// Reference-to-map deviation, measured on the fitted path every 0.1 m. Returns the pieces
 // (station intervals, from keep_first) where a drivable sample is farther than the tolerance from
 // the map, with that excess [m].
 std::vector<std::pair<int, double>> measureDeviation(const Stations& st, const Polyline& map,
@@ -422,7 +443,7 @@ std::vector<std::pair<int, double>> measureDeviation(const Stations& st, const P
   int count = 0, hint = -1;
   fit.deviation_max_m = fit.deviation_max_drivable_m = fit.max_curvature_1pm = 0.0;
   const std::vector<double>& piece_s = fit.road.path.pieceStarts();
-  for (const PathPoint& p : fit.road.path.sample(0.25)) {
+  for (const PathPoint& p : fit.road.path.sample(0.1)) {
     const PolylineProjection m = map.project(V2(p.x_m, p.y_m), hint, 30.0);
     hint = m.segment;
     const double dev = std::abs(m.offset_m);

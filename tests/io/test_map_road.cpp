@@ -58,8 +58,10 @@ void write(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
 
-// A 180 degree loop of radius 4 m: the truck turns no tighter than 1 / 0.121 = 8.3 m, so the
-// least-deviation path leaves the lane centre by metres, more than half a 3.5 m lane.
+// A 180 degree loop of radius 4 m: the truck's CoG turns no tighter than 8.3 m at full lock
+// (sqrt((L / tan 0.7)^2 + l_r^2), L = 6.25 m, l_r = 3.7761 m), its limit 0.9 / 8.33 m = 0.1081 1/m
+// with the margin, so the least-deviation path leaves the lane centre by metres, more than half
+// a 3.5 m lane.
 TEST(MapRoad, LoopTighterThanTheTruckIsRefusedWithExitCode2) {
   TempDir dir;
   write(dir / "loop.csv", arcRoadCsv(60.0, 4.0, kPi));
@@ -70,7 +72,7 @@ TEST(MapRoad, LoopTighterThanTheTruckIsRefusedWithExitCode2) {
   EXPECT_EQ(o.errLines(), 1) << o.err;
   EXPECT_NE(o.err.find("loop.csv"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("not drivable at s = "), std::string::npos) << o.err;
-  EXPECT_NE(o.err.find("against the truck's limit 0.1213 1/m"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("against the truck's limit 0.1081 1/m"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("refused"), std::string::npos) << o.err;
   EXPECT_FALSE(fs::exists(out));
 }

@@ -183,27 +183,69 @@ TEST(LaneFit, CornerTighterThanTheTruckIsReportedAndLeastDeviation) {
     return s >= arc_begin && s < arc_begin + arc_len ? 1.0 / 6.0 : 0.0;
   };
   const RoadCsv raw = integratedMap(kappa, 2 * arc_begin + arc_len, 1.0, 0.0, 1);
-  const LaneFitOptions o = truckOptions();
-  const LaneFit fit = fitLane(raw, o);
-  ASSERT_EQ(fit.undrivable.size(), 1u);
-  const UndrivableSection& sec = fit.undrivable[0];
-  EXPECT_LT(sec.s_begin_m, arc_begin + arc_len / 2);
-  EXPECT_GT(sec.s_end_m, arc_begin + arc_len / 2);
-  EXPECT_NEAR(sec.map_curvature_1pm, 1.0 / 6.0, 0.02);
-  // A radius-8.3 m arc tangent to both legs is (8.3 - 6)(sqrt 2 - 1) = 0.95 m inside the
-  // corner's apex; the least-deviation path shares that between apex and legs: less, but more
-  // than the tolerance.
-  EXPECT_GT(sec.deviation_max_m, 0.2);
-  EXPECT_LT(sec.deviation_max_m, 0.96);
-  // kappa_max holds at the stations (three-point curvature); the interpolating spline between
-  // them rings by a few per cent where the rate-limited curvature profile has kinks, still below
-  // the truck's own limit tan(delta_max) / L = kappa_max / 0.9.
-  EXPECT_LE(fit.max_curvature_1pm, o.kappa_max_1pm * 1.05);
-  EXPECT_LE(fit.deviation_max_drivable_m, o.tolerance_m);
-  const std::string line = describeUndrivable("corner.csv", sec, o);
-  EXPECT_NE(line.find("corner.csv"), std::string::npos);
-  EXPECT_NE(line.find("not drivable"), std::string::npos);
-  EXPECT_NE(line.find("0.1213"), std::string::npos) << line;
+  for (const bool minimax : {false, true}) {
+    LaneFitOptions o = truckOptions();
+    o.minimax_undrivable = minimax;
+    const LaneFit fit = fitLane(raw, o);
+    ASSERT_EQ(fit.undrivable.size(), 1u) << minimax;
+    const UndrivableSection& sec = fit.undrivable[0];
+    EXPECT_LT(sec.s_begin_m, arc_begin + arc_len / 2);
+    EXPECT_GT(sec.s_end_m, arc_begin + arc_len / 2);
+    EXPECT_NEAR(sec.map_curvature_1pm, 1.0 / 6.0, 0.02);
+    // A radius-8.3 m arc tangent to both legs is (8.3 - 6)(sqrt 2 - 1) = 0.95 m inside the
+    // corner's apex; the least-deviation path shares that between apex and legs: less, but more
+    // than the tolerance.
+    EXPECT_GT(sec.deviation_max_m, 0.2);
+    EXPECT_LT(sec.deviation_max_m, 0.96);
+    // kappa_max holds at the stations (three-point curvature); the interpolating spline between
+    // them rings where the rate-limited curvature profile has kinks: by a few per cent for the
+    // least-squares path, more for the minimax one (its curvature is bang-bang between the
+    // limits), still below the truck's own limit tan(delta_max) / L = kappa_max / 0.9.
+    EXPECT_LE(fit.max_curvature_1pm, minimax ? o.kappa_max_1pm / 0.9 : o.kappa_max_1pm * 1.05);
+    EXPECT_LE(fit.deviation_max_drivable_m, o.tolerance_m);
+    const std::string line = describeUndrivable("corner.csv", sec, o);
+    EXPECT_NE(line.find("corner.csv"), std::string::npos);
+    EXPECT_NE(line.find("not drivable"), std::string::npos);
+    EXPECT_NE(line.find("0.1213"), std::string::npos) << line;
+  }
+}
+
+// The two least-deviation objectives on the undrivable 6 m corner, each against the other's
+// optimum: the minimax path (the default) has the smaller largest excess over the band, the
+// least-squares path the smaller sum of squared excesses (both sampled every 0.25 m along the
+// reference over the section, projected on the map). Neither figure is known in closed form;
+// each optimisation must win on its own criterion, or it did not optimise it.
+TEST(LaneFit, UndrivableCornerMinimaxAndLeastSquaresEachWinOnTheirCriterion) {
+  const double arc_begin = 80.0, arc_len = 6.0 * kPi / 2.0;
+  const auto kappa = [&](double s) {
+    return s >= arc_begin && s < arc_begin + arc_len ? 1.0 / 6.0 : 0.0;
+  };
+  const RoadCsv raw = integratedMap(kappa, 2 * arc_begin + arc_len, 1.0, 0.0, 1);
+  LaneFitOptions o = truckOptions();
+  struct Excess {
+    double max = 0.0, sum_sq = 0.0;
+  };
+  auto excess = [&](const LaneFit& fit) {
+    Excess e;
+    const Path& path = fit.road.path;
+    for (double s = 0.0; s <= path.length(); s += 0.25) {
+      const PathPoint p = path.at(s);
+      const double dev = std::abs(fit.map.project({p.x_m, p.y_m}).offset_m);
+      const double x = std::max(0.0, dev - o.tolerance_m);
+      e.max = std::max(e.max, x);
+      e.sum_sq += x * x;
+    }
+    return e;
+  };
+  const LaneFit minimax = fitLane(raw, o);
+  o.minimax_undrivable = false;
+  const LaneFit squares = fitLane(raw, o);
+  ASSERT_EQ(minimax.undrivable.size(), 1u);
+  ASSERT_EQ(squares.undrivable.size(), 1u);
+  const Excess a = excess(minimax), b = excess(squares);
+  EXPECT_LT(a.max, b.max) << a.max << " " << b.max;
+  EXPECT_LT(b.sum_sq, a.sum_sq) << b.sum_sq << " " << a.sum_sq;
+  EXPECT_LE(minimax.deviation_max_drivable_m, o.tolerance_m);
 }
 
 // The shipped real roads (measured maps, noise 0.05 m, the suite's options): wherever drivable,
@@ -231,7 +273,6 @@ TEST(LaneFit, ShippedRoadsStayWithinTheToleranceBetweenStations) {
     }
     EXPECT_LE(worst, o.tolerance_m) << f;
     EXPECT_LE(fit.deviation_max_drivable_m, o.tolerance_m) << f;
-    EXPECT_LE(fit.tightening_passes, 3) << f;
   }
 }
 

@@ -182,6 +182,34 @@ TEST(BicycleModel, KinematicHeadingFollowsSteeringGeometry) {
   EXPECT_DOUBLE_EQ(consistent.derivative(z, u)[kPsi], 0.3);
 }
 
+// At walking pace the model is the kinematic bicycle: at full lock its CoG circles at the radius
+// ChassisParams::kinematicCogCurvature gives (the circle through three points of the integrated
+// path, a third of a lap apart), not at the rear axle's L / tan(delta), 12 % smaller.
+TEST(BicycleModel, FullLockCircleOfTheCogMatchesKinematicCogCurvature) {
+  const auto params = loadDefaultTruck();
+  BicycleOptions o;
+  o.integrator = Integrator::kRk4;
+  const BicycleModel model(params, o);
+  const double delta = 0.7, v = 0.5, dt = 0.01;
+  State z = State::Zero();
+  z[kVx] = v;
+  const Input u(0.0, delta);
+  for (int i = 0; i < 1000; ++i) z = model.step(z, u, dt);  // 10 s: the 0.1 s relaxation is over
+  const double radius = 1.0 / params.chassis.kinematicCogCurvature(delta);
+  const int third = static_cast<int>(2.0 * 3.14159265358979 * radius / v / dt / 3.0);
+  Eigen::Vector2d p[3];
+  for (auto& pk : p) {
+    pk = {z[kX], z[kY]};
+    for (int i = 0; i < third; ++i) z = model.step(z, u, dt);
+  }
+  const double a = (p[1] - p[0]).norm(), b = (p[2] - p[1]).norm(), c = (p[0] - p[2]).norm();
+  const Eigen::Vector2d e1 = p[1] - p[0], e2 = p[2] - p[0];
+  const double area2 = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+  const double circumradius = a * b * c / (2.0 * area2);
+  EXPECT_NEAR(circumradius, radius, 1e-4 * radius);
+  EXPECT_GT(radius, 1.1 * params.chassis.wheelbase() / std::tan(delta));
+}
+
 TEST(BicycleModel, FiniteAndKinematicAtStandstillAndReverse) {
   const auto params = loadDefaultTruck();
   const BicycleModel model(params);

@@ -77,8 +77,9 @@ struct MapLane {
 /// with kappa_j the exact curvature of the circle through three consecutive reference points,
 /// linearised at each iterate. The reference is the interpolating cubic spline of the fitted
 /// points: C^2, so its curvature is continuous. Where the band makes a window infeasible the map
-/// is not drivable there: the band becomes a soft constraint (a heavy least-squares penalty on
-/// leaving it), which gives the least-deviation drivable path, and the section is reported.
+/// is not drivable there: the band becomes a soft constraint (a heavy penalty on the largest
+/// excess over it, then on the excesses' squares: minimax_undrivable), which gives the
+/// least-deviation drivable path, and the section is reported.
 struct LaneFitOptions {
   /// Half-width of the band around the map's lane centre the reference stays in [m], > 0.
   double tolerance_m = 0.05;
@@ -97,6 +98,12 @@ struct LaneFitOptions {
   double noise_std_m = 0.0;
   /// Treat a last point equal to the first as a closed loop.
   bool detect_closed = true;
+  /// Where the map is not drivable, the least-deviation path minimises the largest excess over
+  /// the band (true: a lane is left at its worst point; the excesses' squares then choose among
+  /// paths of the same largest excess), or only the sum of the excesses' squares (false, the
+  /// first design; it let the Munich hairpin's reference leave the map by 0.218 m where 0.166 m
+  /// was possible).
+  bool minimax_undrivable = true;
 
   /// Throws std::invalid_argument naming the field when a value is out of range.
   void validate() const;
@@ -122,12 +129,12 @@ Polyline mapCentreLine(const RoadCsv& raw, double spacing_m = 0.25,
 struct LaneFit {
   Road road;     ///< the reference path; point_s_m: the reference's arc length at each map point
   Polyline map;  ///< the map's lane centre (mapCentreLine) the band and deviations refer to
-  /// Reference-to-map distance over the whole reference (sampled every 0.25 m, projected on the
+  /// Reference-to-map distance over the whole reference (sampled every 0.1 m, projected on the
   /// map polyline) [m].
   double deviation_mean_m = 0.0, deviation_max_m = 0.0;
   /// The largest reference-to-map distance outside the undrivable sections [m].
   double deviation_max_drivable_m = 0.0;
-  double max_curvature_1pm = 0.0;  ///< largest |curvature| of the reference (0.25 m samples)
+  double max_curvature_1pm = 0.0;  ///< largest |curvature| of the reference (0.1 m samples)
   std::vector<UndrivableSection> undrivable;  ///< in driving order
   int qp_solves = 0;                          ///< QPs solved (windows x iterations)
   int qp_failures = 0;                        ///< QPs without a solution (fell back to a soft band)

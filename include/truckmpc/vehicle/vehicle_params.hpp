@@ -6,6 +6,7 @@
 /// A plain aggregate; the values live in vehicles/*.yaml and are read by vehicle::loadVehicleFile
 /// (vehicle_file.hpp).
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,14 @@ struct ChassisParams {
 
   /// Wheelbase L = l_f + l_r [m].
   double wheelbase() const { return lf_m + lr_m; }
+  /// Curvature of the CoG's path at steering angle delta without tyre slip (the kinematic
+  /// bicycle: the instantaneous centre lies on the rear axle's line at L / tan(delta) from the
+  /// rear axle, so the CoG's radius is sqrt((L / tan delta)^2 + l_r^2)):
+  /// tan(delta) / sqrt(L^2 + l_r^2 tan^2(delta)) [1/m]. Below tan(delta) / L, the rear axle's.
+  double kinematicCogCurvature(double steer_rad) const {
+    const double t = std::tan(steer_rad), L = wheelbase();
+    return t / std::sqrt(L * L + lr_m * lr_m * t * t);
+  }
   /// Overhang beyond each axle assumed when the file gives no length_m [m].
   static constexpr double kDefaultOverhangM = 1.0;
   /// Front bumper ahead of the CoG: l_f + front_overhang_m, or l_f + 1 m without a length [m].
