@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "sim/detail/kalman_update.hpp"
 #include "truckmpc/common/validation.hpp"
 #include "truckmpc/sim/estimator.hpp"
 
@@ -14,17 +15,6 @@ namespace truckmpc::sim {
 namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-
-// The chi-square quantile of probability p for 1 degree of freedom: x with erf(sqrt(x / 2)) = p,
-// by bisection (the distribution function is monotone).
-double chiSquare1Quantile(double p) {
-  double lo = 0.0, hi = 100.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (std::erf(std::sqrt(0.5 * mid)) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
 
 }  // namespace
 
@@ -40,6 +30,10 @@ void SensorSpec::validate() const {
   requireRange(o, "sensors.gyro_bias_walk_rad_s_sqrt_s", gyro_bias_walk_rad_s_sqrt_s, 0.0, 0.1);
   requireRange(o, "sensors.map_heading_std_rad", map_heading_std_rad, 0.0, 1.0, true);
   requireRange(o, "sensors.model_position_std_m_sqrt_s", model_position_std_m_sqrt_s, 0.0, 10.0);
+  requireRange(o, "sensors.model_lateral_speed_std_mps_sqrt_s", model_lateral_speed_std_mps_sqrt_s,
+               0.0, 100.0);
+  requireRange(o, "sensors.model_yaw_rate_std_rad_s_sqrt_s", model_yaw_rate_std_rad_s_sqrt_s, 0.0,
+               10.0);
 }
 
 SimulatedSensors::SimulatedSensors(const SensorSpec& spec, double position_std_m,
@@ -114,9 +108,8 @@ const char* toString(UpdateOutcome o) noexcept {
 
 Ekf::Ekf(const EkfSettings& settings) : s_(settings) {
   s_.validate();
-  // 2 degrees of freedom: F(x) = 1 - exp(-x / 2).
-  gate2_ = -2.0 * std::log(1.0 - s_.gate_probability);
-  gate1_ = chiSquare1Quantile(s_.gate_probability);
+  gate2_ = detail::chiSquare2Quantile(s_.gate_probability);
+  gate1_ = detail::chiSquare1Quantile(s_.gate_probability);
   pos_stats_.dim = 2;
   head_stats_.dim = 1;
 }
@@ -187,40 +180,6 @@ void Ekf::predict(const OdometrySample& odo, double dt_s) noexcept {
   p_ = 0.5 * (p_ + p_.transpose());
 }
 
-template <int M>
-UpdateOutcome Ekf::update(const Eigen::Matrix<double, M, 1>& nu,
-                          const Eigen::Matrix<double, M, kN>& h,
-                          const Eigen::Matrix<double, M, M>& r, double gate, InnovationStats& stats,
-                          int& consecutive_rejections) noexcept {
-  const Eigen::Matrix<double, M, M> s = h * p_ * h.transpose() + r;
-  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(s);
-  if (llt.info() != Eigen::Success) {
-    ++stats.rejected;
-    return UpdateOutcome::kRejected;
-  }
-  const double nis = nu.dot(llt.solve(nu));
-  last_nis_ = nis;
-  if (!(nis <= gate)) {
-    ++stats.rejected;
-    ++consecutive_rejections;
-    return UpdateOutcome::kRejected;
-  }
-  consecutive_rejections = 0;
-  const Eigen::Matrix<double, kN, M> k = (llt.solve(h * p_)).transpose();
-  x_ += k * nu;
-  x_[kEpsi] = wrapAngle(x_[kEpsi]);
-  const Matrix ikh = Matrix::Identity() - k * h;
-  p_ = ikh * p_ * ikh.transpose() + k * r * k.transpose();  // Joseph form
-  p_ = 0.5 * (p_ + p_.transpose());
-  ++stats.accepted;
-  stats.nis_sum += nis;
-  for (int i = 0; i < M; ++i) {
-    stats.sum[i] += nu[i];
-    stats.sum_sq[i] += nu[i] * nu[i];
-  }
-  return UpdateOutcome::kAccepted;
-}
-
 UpdateOutcome Ekf::updatePosition(double x_m, double y_m) noexcept {
   if (!std::isfinite(x_m) || !std::isfinite(y_m)) {
     ++pos_stats_.skipped_nonfinite;
@@ -232,7 +191,8 @@ UpdateOutcome Ekf::updatePosition(double x_m, double y_m) noexcept {
   h(1, kEy) = 1.0;
   const double sp2 = s_.gnss_position_std_m * s_.gnss_position_std_m;
   const Eigen::Matrix2d r = sp2 * Eigen::Matrix2d::Identity();
-  const UpdateOutcome o = update<2>(nu, h, r, gate2_, pos_stats_, pos_rejections_);
+  const UpdateOutcome o = detail::kalmanUpdate<kN, 2>(x_, p_, nu, h, r, gate2_, kEpsi, pos_stats_,
+                                                      pos_rejections_, last_nis_);
   if (o == UpdateOutcome::kRejected && pos_rejections_ >= s_.max_consecutive_rejections) {
     // The sensor has disagreed for too long: trust it again (position from the fix, its
     // correlations with the other states dropped).
@@ -261,7 +221,8 @@ UpdateOutcome Ekf::updateHeading(double heading_rad) noexcept {
   h(0, kEpsi) = 1.0;
   Eigen::Matrix<double, 1, 1> r;
   r(0, 0) = s_.gnss_heading_std_rad * s_.gnss_heading_std_rad;
-  const UpdateOutcome o = update<1>(nu, h, r, gate1_, head_stats_, head_rejections_);
+  const UpdateOutcome o = detail::kalmanUpdate<kN, 1>(x_, p_, nu, h, r, gate1_, kEpsi, head_stats_,
+                                                      head_rejections_, last_nis_);
   if (o == UpdateOutcome::kRejected && head_rejections_ >= s_.max_consecutive_rejections) {
     x_[kEpsi] = wrapAngle(heading_rad);
     p_.row(kEpsi).setZero();

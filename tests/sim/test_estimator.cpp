@@ -2,7 +2,10 @@
 // The EKF of truckmpc/sim/estimator.hpp against independent truth: the closed-form steady state
 // of a scalar random-walk Kalman filter, the batch least-squares solution of a linear case, the
 // chi-square distribution of its innovations on a truth that follows its model, the gyro bias
-// learnt from positions alone, and non-finite or outlying measurements skipped.
+// learnt from positions alone, and non-finite or outlying measurements skipped. The dynamic EKF:
+// its transition Jacobians against central differences, its innovations on a truth that
+// follows its model, steady-state cornering against the linear single-track closed form, no
+// allocation per step, non-finite inputs.
 
 #include <gtest/gtest.h>
 
@@ -12,7 +15,10 @@
 
 #include <Eigen/Dense>
 
+#include "support/alloc_counter.hpp"
 #include "truckmpc/sim/estimator.hpp"
+#include "truckmpc/vehicle/bicycle_model.hpp"
+#include "truckmpc/vehicle/vehicle_file.hpp"
 
 namespace truckmpc::sim {
 namespace {
@@ -312,6 +318,255 @@ TEST(EkfSettings, RejectsBadValuesNamingTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("sensors.imu_rate_hz"), std::string::npos) << e.what();
   }
+}
+
+// ---- The dynamic EKF (single-track process model).
+
+const vehicle::BicycleModel& thesisModel() {
+  static const vehicle::BicycleModel m(vehicle::loadDefaultTruck());  // table 5.1 tyres
+  return m;
+}
+
+DynamicEkfSettings dynamicSettings(double sigma_p) {
+  DynamicEkfSettings d;
+  d.base.gnss_position_std_m = sigma_p;
+  return d;
+}
+
+TEST(DynamicEkf, TransitionJacobiansMatchCentralDifferences) {
+  const DynamicEkf ekf(thesisModel(), dynamicSettings(0.3));
+  using V = DynamicEkf::Vector;
+  using M = DynamicEkf::Matrix;
+  struct Case {
+    V x;
+    double w, steer;
+  };
+  // Dynamic (10, 20 m/s), in the low-speed blend (2 m/s) and kinematic (0.5 m/s) regimes;
+  // 0.01 s (the IMU) and 0.05 s (several sub-steps at stiff speeds).
+  const Case cases[] = {
+      {(V() << 1.0, -2.0, 0.3, 0.05, 0.04, 0.003, 0.99).finished(), 10.0, 0.02},
+      {(V() << 0.0, 0.0, -2.8, -0.2, -0.1, -0.004, 1.01).finished(), 20.0, -0.05},
+      {(V() << 5.0, 3.0, 1.2, 0.02, 0.08, 0.0, 1.0).finished(), 2.0, 0.2},
+      {(V() << 5.0, 3.0, 1.2, 0.01, 0.03, 0.0, 1.0).finished(), 0.5, 0.3},
+  };
+  M f_dummy;
+  V l_dummy;
+  for (const Case& c : cases) {
+    for (double dt : {0.01, 0.05}) {
+      M f;
+      V l;
+      const V x1 = ekf.transition(c.x, c.w, c.steer, dt, f, l);
+      ASSERT_TRUE(x1.allFinite());
+      for (int j = 0; j < DynamicEkf::kN; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::abs(c.x[j]));
+        V xp = c.x, xm = c.x;
+        xp[j] += h;
+        xm[j] -= h;
+        V d = ekf.transition(xp, c.w, c.steer, dt, f_dummy, l_dummy) -
+              ekf.transition(xm, c.w, c.steer, dt, f_dummy, l_dummy);
+        d[DynamicEkf::kEpsi] = wrapAngle(d[DynamicEkf::kEpsi]);
+        d /= 2.0 * h;
+        for (int i = 0; i < DynamicEkf::kN; ++i) {
+          // Central differences: truncation O(h^2) and rounding O(eps |x| / h) ~ 1e-10.
+          EXPECT_NEAR(f(i, j), d[i], 1e-6 * std::max(1.0, std::abs(d[i])))
+              << "d x" << i << " / d x" << j << " at v " << c.w << ", dt " << dt;
+        }
+      }
+      const double hw = 1e-6 * std::max(1.0, c.w);
+      V dl = ekf.transition(c.x, c.w + hw, c.steer, dt, f_dummy, l_dummy) -
+             ekf.transition(c.x, c.w - hw, c.steer, dt, f_dummy, l_dummy);
+      dl[DynamicEkf::kEpsi] = wrapAngle(dl[DynamicEkf::kEpsi]);
+      dl /= 2.0 * hw;
+      for (int i = 0; i < DynamicEkf::kN; ++i) {
+        EXPECT_NEAR(l[i], dl[i], 1e-6 * std::max(1.0, std::abs(dl[i])))
+            << "d x" << i << " / d w at v " << c.w << ", dt " << dt;
+      }
+    }
+  }
+}
+
+// A truth that follows the dynamic filter's process model: the controller's bicycle model
+// (RK4 at 1 ms; the filter integrates by Euler at the odometry rate) under a weaving steering
+// input, with the model's white noise added to v_y, r and the position every sample interval.
+struct DynamicTruth {
+  State z = (State() << 0.0, 0.0, 0.0, 10.0, 0.0, 0.0).finished();
+  double steer = 0.0;
+  void advance(double t_end, double dt, const DynamicEkfSettings& d, std::mt19937_64& rng) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    const Input u(0.2 * std::cos(0.05 * t_end), steer);
+    const int sub = 10;
+    for (int i = 0; i < sub; ++i) z = thesisModel().step(z, u, dt / sub);
+    const double sq = std::sqrt(dt);
+    z[kX] += d.base.model_position_std_m_sqrt_s * sq * n(rng);
+    z[kY] += d.base.model_position_std_m_sqrt_s * sq * n(rng);
+    z[kVy] += d.lateral_speed_std_mps_sqrt_s * sq * n(rng);
+    z[kYawRate] += d.yaw_rate_std_rad_s_sqrt_s * sq * n(rng);
+    steer = 0.02 * std::sin(0.4 * t_end);  // the next interval's
+  }
+};
+
+TEST(DynamicEkf, InnovationsAreChiSquareOnATruthThatFollowsTheModel) {
+  SensorSpec spec;
+  spec.gnss_heading_std_rad = 0.01;
+  spec.gyro_bias_walk_rad_s_sqrt_s = 1e-4;
+  const double sigma_p = 0.3, dt = 1.0 / spec.imu_rate_hz;
+  DynamicEkfSettings d = dynamicSettings(sigma_p);
+  d.base.gnss_heading_std_rad = spec.gnss_heading_std_rad;
+  d.base.gyro_bias_walk_rad_s_sqrt_s = spec.gyro_bias_walk_rad_s_sqrt_s;
+  d.base.wheel_gain_walk_sqrt_s = 0.0;  // the truth's scale error is constant
+  DynamicTruth truth;
+  std::mt19937_64 rng(21);
+  SimulatedSensors sensors(spec, sigma_p, 22);
+  DynamicEkf ekf(thesisModel(), d);
+  const OdometrySample o0 = sensors.odometry(truth.z, 0.0);
+  ekf.updateGyro(o0.gyro_rad_s);
+  ekf.predict(o0.wheel_speed_mps, truth.steer, 0.0);
+  const GnssFix first = sensors.gnss(truth.z);
+  ASSERT_TRUE(ekf.initialise(first.x_m, first.y_m, first.heading_rad, spec.gnss_heading_std_rad));
+  const int fixes = 6000;  // 600 s at 10 Hz
+  double t = 0.0;
+  for (int k = 0; k < fixes; ++k) {
+    for (int i = 0; i < 10; ++i) {
+      const double steer = truth.steer;  // applied over the interval
+      t += dt;
+      truth.advance(t, dt, d, rng);
+      const OdometrySample o = sensors.odometry(truth.z, dt);
+      ekf.predict(o.wheel_speed_mps, steer, dt);
+      ekf.updateGyro(o.gyro_rad_s);
+    }
+    const GnssFix f = sensors.gnss(truth.z);
+    ekf.updatePosition(f.x_m, f.y_m);
+    ekf.updateHeading(f.heading_rad);
+  }
+  const InnovationStats* gyro = &ekf.gyroStats();
+  for (const InnovationStats* st : {&ekf.positionStats(), &ekf.headingStats(), gyro}) {
+    const int m = st->dim;
+    const int n = st->accepted;
+    EXPECT_GE(n, static_cast<int>(0.995 * (st == gyro ? 10 * fixes : fixes)));
+    const double band = 3.29 * std::sqrt(2.0 * m / n);
+    EXPECT_NEAR(st->nisMean(), truncatedChiSquareMean(m, d.base.gate_probability), band)
+        << "dim " << m << ", n " << n;
+    for (int i = 0; i < m; ++i) {
+      EXPECT_NEAR(st->mean(i), 0.0, 3.29 * st->stddev(i) / std::sqrt(n)) << "dim " << m;
+    }
+  }
+  // The states the kinematic EKF does not have: v_y and r near the truth, within 3.29 sigma.
+  const auto& x = ekf.mean();
+  const auto& p = ekf.covariance();
+  EXPECT_NEAR(x[DynamicEkf::kEvy], truth.z[kVy], 3.29 * std::sqrt(p(3, 3)));
+  EXPECT_NEAR(x[DynamicEkf::kEr], truth.z[kYawRate], 3.29 * std::sqrt(p(4, 4)));
+}
+
+TEST(DynamicEkf, SteadyCorneringConvergesToTheSingleTrackClosedForm) {
+  // Constant delta and v_x: linear single-track theory (e.g. Rajamani, Vehicle Dynamics and
+  // Control, section 3.2) gives r = v delta / (L + K v^2), K = m (l_r / C_f - l_f / C_r) / L
+  // with the axle stiffness C, and from the rear axle's balance v_y = l_r r - m l_f v^2 r /
+  // (C_r L). The truth drives that circle exactly; the filter sees it through its sensors.
+  const auto& c = thesisModel().params().chassis;
+  const double v = 8.0, delta = 0.02, L = c.wheelbase();
+  const double cf = thesisModel().axleStiffnessFront(), cr = thesisModel().axleStiffnessRear();
+  const double k = c.mass_kg * (c.lr_m / cf - c.lf_m / cr) / L;
+  ASSERT_NEAR(k, thesisModel().understeerGradient(), 1e-15);
+  const double r = v * delta / (L + k * v * v);
+  const double vy = c.lr_m * r - c.mass_kg * c.lf_m * v * v * r / (cr * L);
+  SensorSpec spec;
+  const double sigma_p = 0.5, dt = 1.0 / spec.imu_rate_hz;
+  // The truth is the model's own steady state: a tenth of the default model noise.
+  DynamicEkfSettings d = dynamicSettings(sigma_p);
+  d.lateral_speed_std_mps_sqrt_s = 0.01;
+  d.yaw_rate_std_rad_s_sqrt_s = 0.002;
+  DynamicEkf ekf(thesisModel(), d);
+  SimulatedSensors sensors(spec, sigma_p, 5);
+  // The CoG moves on a circle at the speed sqrt(v^2 + v_y^2), turning at r; the heading is the
+  // course less the side slip atan(v_y / v).
+  const double speed = std::hypot(v, vy), radius = speed / r, beta = std::atan2(vy, v);
+  auto truthAt = [&](double t) {
+    const double course = r * t;
+    State z;
+    z << radius * std::sin(course), radius * (1.0 - std::cos(course)), wrapAngle(course - beta), v,
+        vy, r;
+    return z;
+  };
+  const OdometrySample o0 = sensors.odometry(truthAt(0.0), 0.0);
+  ekf.updateGyro(o0.gyro_rad_s);
+  ekf.predict(o0.wheel_speed_mps, delta, 0.0);
+  const GnssFix first = sensors.gnss(truthAt(0.0));
+  ASSERT_TRUE(ekf.initialise(first.x_m, first.y_m, truthAt(0.0)[kPsi], 0.05));
+  const int fixes = 1200;  // 120 s
+  for (int kf = 1; kf <= fixes; ++kf) {
+    for (int i = 1; i <= 10; ++i) {
+      const OdometrySample o = sensors.odometry(truthAt((10 * (kf - 1) + i) * dt), dt);
+      ekf.predict(o.wheel_speed_mps, delta, dt);
+      ekf.updateGyro(o.gyro_rad_s);
+    }
+    const GnssFix f = sensors.gnss(truthAt(kf / spec.gnss_rate_hz));
+    ekf.updatePosition(f.x_m, f.y_m);
+  }
+  const auto& x = ekf.mean();
+  const auto& p = ekf.covariance();
+  // The filter's model keeps cos(delta) and the atan of the slip angles: second-order terms the
+  // linear closed form drops, of relative size delta^2 and (v_y + l_f r)^2 / v^2 (< 1e-3 here).
+  const double small_angle = 1e-3;
+  EXPECT_NEAR(x[DynamicEkf::kEvy], vy, 3.29 * std::sqrt(p(3, 3)) + small_angle * std::abs(vy))
+      << "closed form " << vy;
+  EXPECT_NEAR(x[DynamicEkf::kEr], r, 3.29 * std::sqrt(p(4, 4)) + small_angle * std::abs(r))
+      << "closed form " << r;
+  // Not trivially true: the kinematic slip l_r r is far from the dynamic one here.
+  EXPECT_GT(std::abs(c.lr_m * r - vy), 10.0 * std::sqrt(p(3, 3)));
+  EXPECT_NEAR(wrapAngle(x[DynamicEkf::kEpsi] - truthAt(fixes / spec.gnss_rate_hz)[kPsi]), 0.0,
+              3.29 * std::sqrt(p(2, 2)));
+}
+
+TEST(DynamicEkf, NonFiniteInputsAreSkippedNotPropagated) {
+  DynamicEkfSettings d = dynamicSettings(0.3);
+  d.base.gnss_heading_std_rad = 0.02;
+  DynamicEkf ekf(thesisModel(), d);
+  EXPECT_FALSE(ekf.initialise(kNan, 0.0, 0.0, 0.05));
+  EXPECT_FALSE(ekf.initialised());
+  ekf.updateGyro(0.01);
+  ASSERT_TRUE(ekf.initialise(1.0, 2.0, 0.1, 0.05));
+  EXPECT_DOUBLE_EQ(ekf.mean()[DynamicEkf::kEr], 0.01);
+  ekf.predict(10.0, 0.01, 0.01);
+  const DynamicEkf::Vector x = ekf.mean();
+  const DynamicEkf::Matrix p = ekf.covariance();
+  EXPECT_EQ(ekf.updatePosition(kNan, 2.0), UpdateOutcome::kSkippedNonFinite);
+  EXPECT_EQ(ekf.updateHeading(kNan), UpdateOutcome::kSkippedNonFinite);
+  EXPECT_EQ(ekf.updateGyro(std::numeric_limits<double>::infinity()),
+            UpdateOutcome::kSkippedNonFinite);
+  EXPECT_EQ(ekf.mean(), x);
+  EXPECT_EQ(ekf.covariance(), p);
+  EXPECT_EQ(ekf.gyroStats().skipped_nonfinite, 1);
+  // A non-finite wheel speed or steering angle: the last finite one instead.
+  DynamicEkf held = ekf;
+  ekf.predict(kNan, kNan, 0.01);
+  held.predict(10.0, 0.01, 0.01);
+  EXPECT_EQ(ekf.mean(), held.mean());
+  EXPECT_EQ(ekf.covariance(), held.covariance());
+  EXPECT_EQ(ekf.skippedOdometry(), 3);  // the gyro above, the wheel speed and the steering
+  EXPECT_TRUE(ekf.vehicleState().allFinite());
+}
+
+TEST(DynamicEkf, AStepAllocatesNothing) {
+  if (!kCountingAllocations) GTEST_SKIP() << "allocation counting is off (sanitizer build)";
+  DynamicEkfSettings d = dynamicSettings(0.3);
+  d.base.gnss_heading_std_rad = 0.02;
+  DynamicEkf ekf(thesisModel(), d);
+  ekf.updateGyro(0.0);
+  ASSERT_TRUE(ekf.initialise(0.0, 0.0, 0.0, 0.05));
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 100; ++k) {
+    ekf.predict(10.0, 0.01, 0.01);
+    ekf.updateGyro(0.002);
+    if (k % 10 == 9) {
+      ekf.updatePosition(0.1 * k, 0.0);
+      ekf.updateHeading(0.0);
+    }
+  }
+  const State z = ekf.vehicleState();
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(z.allFinite());
 }
 
 }  // namespace

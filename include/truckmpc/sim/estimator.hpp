@@ -17,6 +17,8 @@
 #include <Eigen/Core>
 
 #include "truckmpc/common/types.hpp"
+#include "truckmpc/vehicle/bicycle_model.hpp"
+#include "truckmpc/vehicle/vehicle_params.hpp"
 
 namespace truckmpc::sim {
 
@@ -41,6 +43,12 @@ struct SensorSpec {
   /// The EKF's white position noise for what its kinematic model leaves out (side slip beyond
   /// v_y = l_r r, wheel slip); a filter setting, kept beside the sensors it fuses [m/s^0.5].
   double model_position_std_m_sqrt_s = 0.02;
+  /// The dynamic EKF's white noise on the lateral-speed and yaw-rate derivatives for what its
+  /// single-track model leaves out of the four-wheel truck (tyre relaxation, load transfer, the
+  /// tyre curve beyond its slope, the steering actuator); filter settings [m/s/s^0.5],
+  /// [rad/s/s^0.5] (docs/estimator.md, "The dynamic EKF").
+  double model_lateral_speed_std_mps_sqrt_s = 0.3;
+  double model_yaw_rate_std_rad_s_sqrt_s = 0.1;
 
   /// Throws std::invalid_argument naming the field (prefix "sensors.") when a value is not allowed.
   void validate() const;
@@ -172,11 +180,6 @@ class Ekf {
   double lastNis() const noexcept { return last_nis_; }
 
  private:
-  template <int M>
-  UpdateOutcome update(const Eigen::Matrix<double, M, 1>& innovation,
-                       const Eigen::Matrix<double, M, kN>& h, const Eigen::Matrix<double, M, M>& r,
-                       double gate, InnovationStats& stats, int& consecutive_rejections) noexcept;
-
   EkfSettings s_;
   double gate2_, gate1_;  // chi-square gates of 2 and 1 degrees of freedom
   bool initialised_ = false;
@@ -187,6 +190,104 @@ class Ekf {
   int pos_rejections_ = 0, head_rejections_ = 0;
   double last_nis_ = NAN;
   InnovationStats pos_stats_, head_stats_;
+};
+
+/// The noise model of the dynamic EKF: the kinematic EKF's sensors and gate, plus the
+/// single-track model's process noise and the prior of the lateral speed.
+struct DynamicEkfSettings {
+  /// Sensors, priors of the bias and the wheel gain, the gate; lr_m is not used (the lateral
+  /// speed is a state).
+  EkfSettings base;
+  /// White noise on dv_y/dt for the single-track model's mismatch [m/s/s^0.5].
+  double lateral_speed_std_mps_sqrt_s = 0.3;
+  /// White noise on dr/dt for the single-track model's mismatch [rad/s/s^0.5].
+  double yaw_rate_std_rad_s_sqrt_s = 0.1;
+  /// The lateral speed starts at the kinematic l_r r with this standard deviation [m/s].
+  double lateral_speed_prior_std_mps = 0.2;
+  /// The lateral dynamics are integrated by Euler sub-steps short enough that dt times the
+  /// largest row sum of their Jacobian stays below this (stiff tyres at low speed) [-].
+  double max_step_stiffness = 0.25;
+
+  /// Throws std::invalid_argument naming the field when a value is not allowed.
+  void validate() const;
+};
+
+/// Extended Kalman filter on a dynamic single-track (bicycle) process model: the lateral speed
+/// and the yaw rate are states driven by the applied steering command, the gyro is a
+/// measurement. State x = [X, Y, psi, v_y, r, b, c]: the CoG position [m], heading [rad],
+/// lateral speed [m/s] and yaw rate [rad/s] in the body frame, gyro bias [rad/s], wheel-speed
+/// gain [-]. Inputs: the wheel speed w (v_x = c w) and the steering angle delta, held over a
+/// sample interval. Continuous model (vehicle::BicycleModel, the controller's prediction model,
+/// thesis eq. 2.13 with the prediction's cornering stiffness):
+///   dX/dt = v_x cos psi - v_y sin psi,  dY/dt = v_x sin psi + v_y cos psi,  dpsi/dt = r,
+///   dv_y/dt = f_vy(v_x, v_y, r, delta) + w_vy,  dr/dt = f_r(v_x, v_y, r, delta) + w_r,
+///   db/dt = w_b,  dc/dt = w_c;
+/// integrated by Euler sub-steps (max_step_stiffness), the covariance with the product of the
+/// sub-steps' Jacobians. Measurements: the gyro z = r + b at the odometry rate, the GNSS
+/// position z = [X, Y] and optionally z = psi. Joseph-form updates with a chi-square gate, as
+/// Ekf; every call allocates nothing and never throws.
+class DynamicEkf {
+ public:
+  static constexpr int kN = 7;
+  enum Index : int { kEx = 0, kEy = 1, kEpsi = 2, kEvy = 3, kEr = 4, kEbias = 5, kEgain = 6 };
+  using Vector = Eigen::Matrix<double, kN, 1>;
+  using Matrix = Eigen::Matrix<double, kN, kN>;
+
+  /// model: the controller's prediction model (its parameters and options); validates settings.
+  DynamicEkf(const vehicle::BicycleModel& model, const DynamicEkfSettings& settings);
+
+  /// Starts the filter as Ekf::initialise; the yaw rate from the last gyro sample with the bias
+  /// at 0 (r = g - b: variance gyro^2 + bias prior^2, correlated with b), v_y = l_r r with
+  /// lateral_speed_prior_std_mps. Ignored (returns false) when a value is non-finite.
+  bool initialise(double x_m, double y_m, double heading_rad, double heading_std_rad) noexcept;
+  bool initialised() const noexcept { return initialised_; }
+
+  /// Propagates over dt_s with the wheel speed sampled at its end and the steering applied
+  /// over it [rad]. A non-finite wheel speed or steering angle is replaced by its last finite
+  /// value (counted in skippedOdometry()). Before initialise() it only remembers the inputs.
+  void predict(double wheel_speed_mps, double steer_rad, double dt_s) noexcept;
+  /// Gyro update z = r + b; before initialise() it only remembers the sample.
+  UpdateOutcome updateGyro(double gyro_rad_s) noexcept;
+  /// Position update with a fix's X, Y.
+  UpdateOutcome updatePosition(double x_m, double y_m) noexcept;
+  /// Heading update (needs gnss_heading_std_rad > 0); the innovation is wrapped to (-pi, pi].
+  UpdateOutcome updateHeading(double heading_rad) noexcept;
+
+  /// The mean after dt_s from x with the inputs held, and the Jacobians of that map: f with
+  /// respect to the state, l with respect to the wheel speed (the process maths, for the tests).
+  Vector transition(const Vector& x, double wheel_speed_mps, double steer_rad, double dt_s,
+                    Matrix& f, Vector& l) const noexcept;
+
+  /// The state the controller sees: X, Y, psi, v_y, r from the filter, v_x = c w (last sample).
+  State vehicleState() const noexcept;
+  const Vector& mean() const noexcept { return x_; }
+  const Matrix& covariance() const noexcept { return p_; }
+  const InnovationStats& positionStats() const noexcept { return pos_stats_; }
+  const InnovationStats& headingStats() const noexcept { return head_stats_; }
+  const InnovationStats& gyroStats() const noexcept { return gyro_stats_; }
+  int skippedOdometry() const noexcept { return skipped_odometry_; }
+  double lastNis() const noexcept { return last_nis_; }  ///< of the last update [-]
+
+ private:
+  // The continuous model at x: derivative, Jacobian with respect to x and to the wheel speed.
+  void continuous(const Vector& x, double w, double steer, Vector& xdot, Matrix& a,
+                  Vector& dw) const noexcept;
+  int subSteps(const Vector& x, double w, double steer, double dt) const noexcept;
+  // transition() with the discretised process noise q of the sub-steps.
+  Vector propagate(const Vector& x, double w, double steer, double dt, Matrix& f, Vector& l,
+                   Matrix& q) const noexcept;
+
+  vehicle::BicycleModel model_;
+  DynamicEkfSettings s_;
+  double gate2_, gate1_;
+  bool initialised_ = false;
+  Vector x_ = Vector::Zero();
+  Matrix p_ = Matrix::Zero();
+  double last_w_ = 0.0, last_steer_ = 0.0, last_g_ = 0.0;
+  int skipped_odometry_ = 0;
+  int pos_rejections_ = 0, head_rejections_ = 0, gyro_rejections_ = 0;
+  double last_nis_ = NAN;
+  InnovationStats pos_stats_, head_stats_, gyro_stats_;
 };
 
 }  // namespace truckmpc::sim
