@@ -4,10 +4,12 @@ description: >-
   White Gaussian noise of sigma = 0.1 ... 0.5 m on the measured X and Y, five seeds each, on a
   straight road at 10 m/s. Three estimators between the sensors and the controller: none (the
   thesis: the controller sees the noisy positions; sigma 0.5 is beyond the thesis), the odometry
-  Kalman filter (kf_: true heading and speeds, odometry noise 0.05 m/s), and the EKF (ekf_, the
-  default whenever a run has noise: 10 Hz GNSS, 100 Hz wheel speed with a 1 % scale error and a
-  gyro with a drifting 5 mrad/s bias; docs/estimator.md); ekf_heading_: the EKF with a
-  dual-antenna GNSS heading of 0.005 rad (0.3 degrees, a 1.5 m baseline) as well.
+  Kalman filter (kf_: true heading and speeds, odometry noise 0.05 m/s), the kinematic EKF (ekf_:
+  10 Hz GNSS, 100 Hz wheel speed with a 1 % scale error and a gyro with a drifting 5 mrad/s
+  bias; docs/estimator.md); ekf_heading_: the kinematic EKF with a dual-antenna GNSS heading of
+  0.005 rad (0.3 degrees, a 1.5 m baseline) as well; ekfdyn_: the dynamic EKF (estimator:
+  ekf_dynamic, the default whenever a run has noise: the same sensors, v_y and r as states of
+  the controller's single-track model, the gyro as a measurement).
 plants: [four_wheel]
 duration_s: 30
 controller:
@@ -100,3 +102,28 @@ variants:
   - {name: ekf_heading_sigma_0.5_seed_3, noise: {position_std_m: 0.5, estimator: ekf}, sensors: {gnss_heading_std_rad: 0.005}, seed: 3}
   - {name: ekf_heading_sigma_0.5_seed_4, noise: {position_std_m: 0.5, estimator: ekf}, sensors: {gnss_heading_std_rad: 0.005}, seed: 4}
   - {name: ekf_heading_sigma_0.5_seed_5, noise: {position_std_m: 0.5, estimator: ekf}, sensors: {gnss_heading_std_rad: 0.005}, seed: 5}
+  - {name: ekfdyn_sigma_0.1_seed_1, noise: {position_std_m: 0.1, estimator: ekf_dynamic}, seed: 1}
+  - {name: ekfdyn_sigma_0.1_seed_2, noise: {position_std_m: 0.1, estimator: ekf_dynamic}, seed: 2}
+  - {name: ekfdyn_sigma_0.1_seed_3, noise: {position_std_m: 0.1, estimator: ekf_dynamic}, seed: 3}
+  - {name: ekfdyn_sigma_0.1_seed_4, noise: {position_std_m: 0.1, estimator: ekf_dynamic}, seed: 4}
+  - {name: ekfdyn_sigma_0.1_seed_5, noise: {position_std_m: 0.1, estimator: ekf_dynamic}, seed: 5}
+  - {name: ekfdyn_sigma_0.2_seed_1, noise: {position_std_m: 0.2, estimator: ekf_dynamic}, seed: 1}
+  - {name: ekfdyn_sigma_0.2_seed_2, noise: {position_std_m: 0.2, estimator: ekf_dynamic}, seed: 2}
+  - {name: ekfdyn_sigma_0.2_seed_3, noise: {position_std_m: 0.2, estimator: ekf_dynamic}, seed: 3}
+  - {name: ekfdyn_sigma_0.2_seed_4, noise: {position_std_m: 0.2, estimator: ekf_dynamic}, seed: 4}
+  - {name: ekfdyn_sigma_0.2_seed_5, noise: {position_std_m: 0.2, estimator: ekf_dynamic}, seed: 5}
+  - {name: ekfdyn_sigma_0.3_seed_1, noise: {position_std_m: 0.3, estimator: ekf_dynamic}, seed: 1}
+  - {name: ekfdyn_sigma_0.3_seed_2, noise: {position_std_m: 0.3, estimator: ekf_dynamic}, seed: 2}
+  - {name: ekfdyn_sigma_0.3_seed_3, noise: {position_std_m: 0.3, estimator: ekf_dynamic}, seed: 3}
+  - {name: ekfdyn_sigma_0.3_seed_4, noise: {position_std_m: 0.3, estimator: ekf_dynamic}, seed: 4}
+  - {name: ekfdyn_sigma_0.3_seed_5, noise: {position_std_m: 0.3, estimator: ekf_dynamic}, seed: 5}
+  - {name: ekfdyn_sigma_0.4_seed_1, noise: {position_std_m: 0.4, estimator: ekf_dynamic}, seed: 1}
+  - {name: ekfdyn_sigma_0.4_seed_2, noise: {position_std_m: 0.4, estimator: ekf_dynamic}, seed: 2}
+  - {name: ekfdyn_sigma_0.4_seed_3, noise: {position_std_m: 0.4, estimator: ekf_dynamic}, seed: 3}
+  - {name: ekfdyn_sigma_0.4_seed_4, noise: {position_std_m: 0.4, estimator: ekf_dynamic}, seed: 4}
+  - {name: ekfdyn_sigma_0.4_seed_5, noise: {position_std_m: 0.4, estimator: ekf_dynamic}, seed: 5}
+  - {name: ekfdyn_sigma_0.5_seed_1, noise: {position_std_m: 0.5, estimator: ekf_dynamic}, seed: 1}
+  - {name: ekfdyn_sigma_0.5_seed_2, noise: {position_std_m: 0.5, estimator: ekf_dynamic}, seed: 2}
+  - {name: ekfdyn_sigma_0.5_seed_3, noise: {position_std_m: 0.5, estimator: ekf_dynamic}, seed: 3}
+  - {name: ekfdyn_sigma_0.5_seed_4, noise: {position_std_m: 0.5, estimator: ekf_dynamic}, seed: 4}
+  - {name: ekfdyn_sigma_0.5_seed_5, noise: {position_std_m: 0.5, estimator: ekf_dynamic}, seed: 5}

@@ -128,13 +128,15 @@ void bindSpec(py::module_& m) {
           [](sim::RunSpec& s, const std::string& e) {
             if (e == "ekf") {
               s.estimator = sim::EstimatorKind::kEkf;
+            } else if (e == "ekf_dynamic") {
+              s.estimator = sim::EstimatorKind::kEkfDynamic;
             } else if (e == "kalman" || e == "odometry_kalman") {
               s.estimator = sim::EstimatorKind::kOdometryKalman;
             } else if (e == "none") {
               s.estimator = sim::EstimatorKind::kNone;
             } else {
               throw py::value_error("RunSpec.estimator: '" + e +
-                                    "' is not one of ekf, kalman, none");
+                                    "' is not one of ekf, ekf_dynamic, kalman, none");
             }
           })
       .def_readwrite("odometry_std_mps", &sim::RunSpec::odometry_std_mps)

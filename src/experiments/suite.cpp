@@ -616,10 +616,12 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
   md << "\n## State estimation under noise (σ up to 0.5 m, five seeds each)\n\n"
      << "Four-wheel plant, straight road at 10 m/s, 30 s. Estimators: none (the thesis: the "
         "controller sees the noisy X, Y and the true heading and speeds), the odometry Kalman "
-        "filter (X, Y only; true heading and speeds), and the EKF (the default whenever a run has "
-        "noise: 10 Hz GNSS, 100 Hz wheel speed with a 1 % scale error, gyro with a 5 mrad/s bias; "
-        "the controller sees its X, Y, ψ, v_x, v_y, r; docs/estimator.md), at σ = 0.5 m also with "
-        "a dual-antenna GNSS heading (0.005 rad). Tracking errors: mean "
+        "filter (X, Y only; true heading and speeds), the kinematic EKF (10 Hz GNSS, 100 Hz wheel "
+        "speed with a 1 % scale error, gyro with a 5 mrad/s bias; the controller sees its X, Y, ψ, "
+        "v_x, v_y, r; docs/estimator.md), at σ = 0.5 m also with a dual-antenna GNSS heading "
+        "(0.005 rad), and the dynamic EKF (the default whenever a run has noise: the same sensors, "
+        "v_y and r as states of the single-track model driven by the steering command, the gyro as "
+        "a measurement). Tracking errors: mean "
         "of the five seeds' means, and the worst seed's mean and maximum; the comfort figures: the "
         "worst seed (a_y, a_x at every 1 ms plant step; jerk of a_x and the steering command's "
         "rate at T_s); the estimate: RMS against the plant's truth at the control instants, mean "
@@ -634,7 +636,8 @@ void reportNoiseEstimators(std::ostringstream& md, std::vector<Target>& targets,
       {"", "none"},
       {"kf_", "odometry Kalman"},
       {"ekf_", "EKF"},
-      {"ekf_heading_", "EKF + GNSS heading 0.005 rad"}};
+      {"ekf_heading_", "EKF + GNSS heading 0.005 rad"},
+      {"ekfdyn_", "dynamic EKF (default)"}};
   for (const char* sig : sigmas) {
     for (const auto& [prefix, label] : estimators) {
       double dy = 0, dyw = 0, dymax = 0, dx = 0, ay = 0, ax = 0, jerk = 0, rate = 0;

@@ -62,6 +62,7 @@ nlohmann::ordered_json estimationJson(const sim::EstimationMetrics& e) {
     if (e.gnss_heading.accepted + e.gnss_heading.rejected > 0) {
       j["gnss_heading"] = innovationJson(e.gnss_heading);
     }
+    if (e.gyro.accepted + e.gyro.rejected > 0) j["gyro"] = innovationJson(e.gyro);
     j["odometry_skipped"] = e.odometry_skipped;
     j["gyro_bias_true_rad_s"] = number(e.gyro_bias_true_rad_s);
     j["gyro_bias_estimate_rad_s"] = number(e.gyro_bias_estimate_rad_s);
@@ -145,7 +146,8 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   p["initial_lateral_offset_m"] = s.initial_lateral_offset_m;
   p["position_noise_std_m"] = s.position_noise_std_m;
   p["estimator"] = s.position_noise_std_m > 0.0 ? sim::toString(s.estimator) : "none";
-  if (s.position_noise_std_m > 0.0 && s.estimator == sim::EstimatorKind::kEkf) {
+  if (s.position_noise_std_m > 0.0 &&
+      (s.estimator == sim::EstimatorKind::kEkf || s.estimator == sim::EstimatorKind::kEkfDynamic)) {
     const auto& se = s.sensors;
     p["sensors"] = {{"gnss_rate_hz", se.gnss_rate_hz},
                     {"gnss_heading_std_rad", se.gnss_heading_std_rad},
@@ -157,6 +159,10 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
                     {"gyro_bias_walk_rad_s_sqrt_s", se.gyro_bias_walk_rad_s_sqrt_s},
                     {"map_heading_std_rad", se.map_heading_std_rad},
                     {"model_position_std_m_sqrt_s", se.model_position_std_m_sqrt_s}};
+    if (s.estimator == sim::EstimatorKind::kEkfDynamic) {
+      p["sensors"]["model_lateral_speed_std_mps_sqrt_s"] = se.model_lateral_speed_std_mps_sqrt_s;
+      p["sensors"]["model_yaw_rate_std_rad_s_sqrt_s"] = se.model_yaw_rate_std_rad_s_sqrt_s;
+    }
   }
   p["vehicles"] = static_cast<int>(s.vehicles.size());
   p["vehicle"] = run.vehicle.name;

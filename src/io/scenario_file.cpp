@@ -331,9 +331,11 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
     i->finish();
   }
   // The estimator: noise.estimator (the thesis' block) or sensors.estimator, not both.
-  const std::vector<std::string> estimators = {"ekf", "kalman", "odometry_kalman", "none"};
+  const std::vector<std::string> estimators = {"ekf", "ekf_dynamic", "kalman", "odometry_kalman",
+                                               "none"};
   auto estimatorKind = [](const std::string& e) {
     if (e == "none") return sim::EstimatorKind::kNone;
+    if (e == "ekf_dynamic") return sim::EstimatorKind::kEkfDynamic;
     return e == "ekf" ? sim::EstimatorKind::kEkf : sim::EstimatorKind::kOdometryKalman;
   };
   bool estimator_given = false;
@@ -367,6 +369,10 @@ void readRunSettings(YamlMap& root, sim::RunSpec& spec, std::vector<bool>& on_ro
     se.map_heading_std_rad = n->number("map_heading_std_rad", 1e-6, 1.0, se.map_heading_std_rad);
     se.model_position_std_m_sqrt_s =
         n->number("model_position_std_m_sqrt_s", 0.0, 10.0, se.model_position_std_m_sqrt_s);
+    se.model_lateral_speed_std_mps_sqrt_s = n->number("model_lateral_speed_std_mps_sqrt_s", 0.0,
+                                                      100.0, se.model_lateral_speed_std_mps_sqrt_s);
+    se.model_yaw_rate_std_rad_s_sqrt_s =
+        n->number("model_yaw_rate_std_rad_s_sqrt_s", 0.0, 10.0, se.model_yaw_rate_std_rad_s_sqrt_s);
     n->finish();
   }
   spec.retime_behind_vehicle = root.boolean("retime_behind_vehicle", spec.retime_behind_vehicle);

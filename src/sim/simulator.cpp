@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "sim/detail/estimator.hpp"
 #include "sim/detail/plants.hpp"
@@ -42,6 +43,8 @@ const char* toString(EstimatorKind e) noexcept {
       return "kalman";
     case EstimatorKind::kEkf:
       return "ekf";
+    case EstimatorKind::kEkfDynamic:
+      return "ekf_dynamic";
   }
   return "?";
 }
@@ -317,28 +320,30 @@ void recordReplay(int k, const mpc::MpcResult& r, const std::vector<mpc::OtherVe
   }
 }
 // The EKF stage of a run: the simulated sensors at their rates (odometry after the plant steps,
-// GNSS at the control instants) and the filter between them and the controller.
+// GNSS at the control instants) and the filter between them and the controller. Filter: Ekf
+// (kinematic, the odometry as its input) or DynamicEkf (single-track, the gyro as a measurement
+// and the steering command as an input).
+template <class Filter>
 class EkfStage {
+  static constexpr bool kDynamic = std::is_same_v<Filter, DynamicEkf>;
+
  public:
   EkfStage(const vehicle::VehicleParams& params, const RunSpec& spec)
       : spec_(spec.sensors),
         sensors_(spec.sensors, spec.position_noise_std_m, spec.seed),
-        ekf_(settings(params, spec)),
+        ekf_(make(params, spec)),
         odo_dt_(1.0 / spec.sensors.imu_rate_hz),
         gnss_dt_(1.0 / spec.sensors.gnss_rate_hz),
         lr_m_(params.chassis.lr_m) {}
+
+  // The steering command applied from now on (the dynamic filter's input) [rad].
+  void setSteering(double steer_rad) noexcept { steer_rad_ = steer_rad; }
 
   // The odometry is sampled at every multiple of its period (or at every plant step when the
   // plant's step is longer) and propagates the filter.
   void afterPlantStep(double t_s, const State& truth) noexcept {
     if (t_s < next_odo_ - kTimeEps) return;
-    const OdometrySample o = sensors_.odometry(truth, t_s - last_odo_);
-    ekf_.predict(o, t_s - last_odo_);
-    if (std::isfinite(o.wheel_speed_mps) && std::isfinite(o.gyro_rad_s)) {
-      sum_w_ += o.wheel_speed_mps;
-      sum_g_ += o.gyro_rad_s;
-      ++n_odo_;
-    }
+    odometry(sensors_.odometry(truth, t_s - last_odo_), t_s - last_odo_);
     last_odo_ = t_s;
     while (next_odo_ <= t_s + kTimeEps) next_odo_ += odo_dt_;
   }
@@ -347,7 +352,14 @@ class EkfStage {
   // filter, with the map's heading map_heading_rad unless the receiver gives one).
   State atControlInstant(double t_s, const State& truth, double map_heading_rad) noexcept {
     if (!started_) {
-      ekf_.predict(sensors_.odometry(truth, 0.0), 0.0);  // the first sample: v_x and r now
+      // The first sample: v_x and r now (not summed: the mean below is over a period's samples).
+      const OdometrySample o = sensors_.odometry(truth, 0.0);
+      if constexpr (kDynamic) {
+        ekf_.updateGyro(o.gyro_rad_s);
+        ekf_.predict(o.wheel_speed_mps, steer_rad_, 0.0);
+      } else {
+        ekf_.predict(o, 0.0);
+      }
       last_odo_ = t_s;
       next_odo_ = t_s + odo_dt_;
       started_ = true;
@@ -367,15 +379,18 @@ class EkfStage {
     // Before the first usable fix the controller sees the truth (never happens with finite
     // fixes: the first comes at t = 0).
     if (!ekf_.initialised()) return truth;
-    // The speeds the controller sees: the mean of the odometry samples of the last control
-    // period (the IMU decimated to the control rate: its white noise divided by the square root
-    // of their number, at the price of half a period's delay), with the filter's gain and bias.
+    // v_x: the mean of the wheel speeds of the last control period (the IMU decimated to the
+    // control rate: its white noise divided by the square root of their number, at the price of
+    // half a period's delay) times the filter's gain. The kinematic filter's r is the mean gyro
+    // less its bias and v_y = l_r r; the dynamic filter's v_y and r are its own states.
     State z = ekf_.vehicleState();
     if (n_odo_ > 0) {
-      const Ekf::Vector& x = ekf_.mean();
-      z[kVx] = x[Ekf::kEgain] * sum_w_ / n_odo_;
-      z[kYawRate] = sum_g_ / n_odo_ - x[Ekf::kEbias];
-      z[kVy] = lr_m_ * z[kYawRate];
+      const auto& x = ekf_.mean();
+      z[kVx] = x[Filter::kEgain] * sum_w_ / n_odo_;
+      if constexpr (!kDynamic) {
+        z[kYawRate] = sum_g_ / n_odo_ - x[Filter::kEbias];
+        z[kVy] = lr_m_ * z[kYawRate];
+      }
     }
     sum_w_ = sum_g_ = 0.0;
     n_odo_ = 0;
@@ -385,16 +400,32 @@ class EkfStage {
   void fill(EstimationMetrics& m) const noexcept {
     m.gnss_position = ekf_.positionStats();
     m.gnss_heading = ekf_.headingStats();
+    if constexpr (kDynamic) m.gyro = ekf_.gyroStats();
     m.odometry_skipped = ekf_.skippedOdometry();
     m.gyro_bias_true_rad_s = sensors_.gyroBias();
-    m.gyro_bias_estimate_rad_s = ekf_.mean()[Ekf::kEbias];
-    m.gyro_bias_std_rad_s = std::sqrt(ekf_.covariance()(Ekf::kEbias, Ekf::kEbias));
+    m.gyro_bias_estimate_rad_s = ekf_.mean()[Filter::kEbias];
+    m.gyro_bias_std_rad_s = std::sqrt(ekf_.covariance()(Filter::kEbias, Filter::kEbias));
     m.wheel_gain_true = 1.0 / (1.0 + spec_.wheel_speed_scale_error);
-    m.wheel_gain_estimate = ekf_.mean()[Ekf::kEgain];
+    m.wheel_gain_estimate = ekf_.mean()[Filter::kEgain];
   }
 
  private:
   static constexpr double kTimeEps = 1e-9;  // [s]
+
+  void odometry(const OdometrySample& o, double dt_s) noexcept {
+    if constexpr (kDynamic) {
+      ekf_.predict(o.wheel_speed_mps, steer_rad_, dt_s);
+      ekf_.updateGyro(o.gyro_rad_s);
+    } else {
+      ekf_.predict(o, dt_s);
+    }
+    if (std::isfinite(o.wheel_speed_mps) && std::isfinite(o.gyro_rad_s)) {
+      sum_w_ += o.wheel_speed_mps;
+      sum_g_ += o.gyro_rad_s;
+      ++n_odo_;
+    }
+  }
+
   // The filter is told the sensors' data-sheet noise, never the simulated bias or scale error.
   static EkfSettings settings(const vehicle::VehicleParams& params, const RunSpec& spec) {
     EkfSettings e;
@@ -407,12 +438,28 @@ class EkfStage {
     e.lr_m = params.chassis.lr_m;
     return e;
   }
+  // The dynamic filter's model is the controller's: its prediction parameters (the plant's
+  // matched stiffness unless table 5.1 is asked for) and options.
+  static Filter make(const vehicle::VehicleParams& params, const RunSpec& spec) {
+    if constexpr (kDynamic) {
+      DynamicEkfSettings d;
+      d.base = settings(params, spec);
+      d.lateral_speed_std_mps_sqrt_s = spec.sensors.model_lateral_speed_std_mps_sqrt_s;
+      d.yaw_rate_std_rad_s_sqrt_s = spec.sensors.model_yaw_rate_std_rad_s_sqrt_s;
+      const vehicle::BicycleModel model(predictionParams(params, spec.plant, spec.prediction_tyres),
+                                        spec.controller.model);
+      return DynamicEkf(model, d);
+    } else {
+      return Ekf(settings(params, spec));
+    }
+  }
   SensorSpec spec_;
   SimulatedSensors sensors_;
-  Ekf ekf_;
+  Filter ekf_;
   double odo_dt_, gnss_dt_;
   double lr_m_;
   bool started_ = false;
+  double steer_rad_ = 0.0;
   double last_odo_ = 0.0, next_odo_ = 0.0, next_gnss_ = 0.0;
   double sum_w_ = 0.0, sum_g_ = 0.0;  // odometry since the last control instant
   int n_odo_ = 0;
@@ -496,7 +543,9 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   detail::OdometryKalman estimator(spec.position_noise_std_m, spec.odometry_std_mps, dt);
   const bool noisy = spec.position_noise_std_m > 0.0;
   const bool use_ekf = noisy && spec.estimator == EstimatorKind::kEkf;
-  EkfStage ekf(params, spec);
+  const bool use_dynamic = noisy && spec.estimator == EstimatorKind::kEkfDynamic;
+  EkfStage<Ekf> ekf(params, spec);
+  EkfStage<DynamicEkf> dynamic(params, spec);
   const int nveh = static_cast<int>(spec.vehicles.size());
   std::vector<mpc::OtherVehicle> others(nveh);
   std::vector<std::vector<Eigen::Vector2d>> predicted(nveh, std::vector<Eigen::Vector2d>(H + 1));
@@ -535,6 +584,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   // Every plant step: the safety monitor, and the EKF's odometry at its own rate.
   const detail::PlantStepObserver observe = [&](double elapsed) {
     if (use_ekf) ekf.afterPlantStep(period_start + elapsed, plant->state());
+    if (use_dynamic) dynamic.afterPlantStep(period_start + elapsed, plant->state());
     return monitor.observe(period_start + elapsed, plant->state());
   };
   for (int k = 0; k < steps && !monitor.collided(); ++k, ++kr) {
@@ -544,6 +594,8 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     State z_meas = z;
     if (use_ekf) {
       z_meas = ekf.atControlInstant(t, z, ref.z[std::min(kr, ref.size() - 1)][kPsi]);
+    } else if (use_dynamic) {
+      z_meas = dynamic.atControlInstant(t, z, ref.z[std::min(kr, ref.size() - 1)][kPsi]);
     } else if (noisy) {
       z_meas[kX] += spec.position_noise_std_m * noise(rng);
       z_meas[kY] += spec.position_noise_std_m * noise(rng);
@@ -590,6 +642,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     if (spec.record_replay) recordReplay(k, r, others, out);
 
     period_start = t;
+    dynamic.setSteering(r.u[kSteer]);
     plant->advance(r.u, dt, max_lat, max_long, observe);
     u_prev = r.u;
   }
@@ -608,6 +661,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   out.metrics.emergency_braking_s = emergency_steps * dt;
   if (noisy) errors.fill(out.metrics.estimation);
   if (use_ekf) ekf.fill(out.metrics.estimation);
+  if (use_dynamic) dynamic.fill(out.metrics.estimation);
   out.metrics.sim_wall_time_s = wall;
   out.metrics.real_time_factor =
       wall > 0.0 ? static_cast<double>(out.trace.size()) * dt / wall : 0.0;

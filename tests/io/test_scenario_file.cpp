@@ -131,9 +131,10 @@ TEST(ShippedScenarios, ContentsMatchTheExperiments) {
     // (sigma 0.5 and the estimator variants are beyond the thesis).
     const auto f = loadScenarioFile(scenarioPath("noise"));
     std::set<std::pair<double, std::uint64_t>> combos;
-    int thesis_runs = 0, ekf_runs = 0;
+    int thesis_runs = 0, ekf_runs = 0, dynamic_runs = 0;
     for (const auto& r : f.runs) {
       if (r.spec.estimator == sim::EstimatorKind::kEkf) ++ekf_runs;
+      if (r.spec.estimator == sim::EstimatorKind::kEkfDynamic) ++dynamic_runs;
       if (r.spec.estimator != sim::EstimatorKind::kNone || r.spec.position_noise_std_m > 0.45) {
         continue;
       }
@@ -143,6 +144,7 @@ TEST(ShippedScenarios, ContentsMatchTheExperiments) {
     EXPECT_EQ(thesis_runs, 20);
     // sigma 0.1 ... 0.5, five seeds each, and sigma 0.5 with a GNSS heading
     EXPECT_EQ(ekf_runs, 30);
+    EXPECT_EQ(dynamic_runs, 25);    // sigma 0.1 ... 0.5, five seeds each
     EXPECT_EQ(combos.size(), 20u);  // all distinct
     std::set<double> sigmas;
     for (const auto& c : combos) sigmas.insert(c.first);
@@ -240,7 +242,12 @@ TEST(SensorsBlock, NoiseMeansTheEkfUnlessTheFileSaysOtherwise) {
   TempDir dir;
   const std::string noisy = std::string(kGood) + "noise: {position_std_m: 0.3}\n";
   const auto f = loadScenarioFile(dir.write("ekf.yaml", noisy));
-  EXPECT_EQ(f.runs[0].spec.estimator, sim::EstimatorKind::kEkf);
+  EXPECT_EQ(f.runs[0].spec.estimator, sim::EstimatorKind::kEkfDynamic);
+  const auto k = loadScenarioFile(
+      dir.write("kinematic.yaml", noisy + "sensors: {estimator: ekf, "
+                                          "model_yaw_rate_std_rad_s_sqrt_s: 0.05}\n"));
+  EXPECT_EQ(k.runs[0].spec.estimator, sim::EstimatorKind::kEkf);
+  EXPECT_DOUBLE_EQ(k.runs[0].spec.sensors.model_yaw_rate_std_rad_s_sqrt_s, 0.05);
   const auto g = loadScenarioFile(dir.write(
       "raw.yaml", std::string(kGood) + "noise: {position_std_m: 0.3, estimator: none}\n"));
   EXPECT_EQ(g.runs[0].spec.estimator, sim::EstimatorKind::kNone);
@@ -252,9 +259,10 @@ TEST(SensorsBlock, NoiseMeansTheEkfUnlessTheFileSaysOtherwise) {
   const auto& r = f.runs[0];
   const nlohmann::json j =
       nlohmann::json::parse(summaryJson(r, sim::run(r.vehicle, r.trajectory, r.spec)));
-  EXPECT_EQ(j["parameters"]["estimator"], "ekf");
+  EXPECT_EQ(j["parameters"]["estimator"], "ekf_dynamic");
   ASSERT_TRUE(j.contains("estimation")) << j.dump(1);
   EXPECT_EQ(j["estimation"]["gnss_position"]["dim"], 2);
+  EXPECT_EQ(j["estimation"]["gyro"]["dim"], 1);
   EXPECT_TRUE(j["estimation"].contains("position_rms_m"));
   EXPECT_TRUE(j.contains("max_steer_rate_rad_s"));
 }

@@ -656,6 +656,32 @@ TEST(ClosedLoopBicycle, TheEkfGivesTheControllerABetterStateThanTheRawPositions)
   EXPECT_EQ(ekf.metrics.qp_failures, 0);
 }
 
+TEST(ClosedLoopBicycle, TheDynamicEkfIsNearerTheTruthThanTheKinematicOne) {
+  // On the bicycle plant the dynamic EKF's process model is the plant's own: its heading (no
+  // kinematic slip error) and yaw rate (a filtered state, not the decimated gyro) must be
+  // nearer the truth than the kinematic EKF's, on the same seed and sensors.
+  RunSpec spec = bicycleSpec(30.0);
+  spec.name = "noise_ekf_dynamic";
+  spec.position_noise_std_m = 0.5;
+  spec.seed = 3;
+  const auto ref =
+      makeReference(straightRoad(400.0), reference::SpeedProfile::constant(10.0), spec);
+  spec.estimator = EstimatorKind::kEkf;
+  const RunResult kin = runLoop(ref, spec);
+  spec.estimator = EstimatorKind::kEkfDynamic;
+  const RunResult dyn = runLoop(ref, spec);
+  const auto& ek = kin.metrics.estimation;
+  const auto& ed = dyn.metrics.estimation;
+  EXPECT_LT(ed.heading_rms_rad, ek.heading_rms_rad);
+  EXPECT_LT(ed.yaw_rate_rms_rad_s, ek.yaw_rate_rms_rad_s);
+  EXPECT_EQ(ek.gyro.dim, 0);  // the kinematic filter takes the gyro as an input
+  // 100 Hz over 30 s: 3000 gyro updates after the sample at t = 0 that starts the filter.
+  EXPECT_EQ(ed.gyro.accepted + ed.gyro.rejected, 3000);
+  EXPECT_TRUE(std::isfinite(ed.gyro.nisMean()));
+  EXPECT_EQ(ed.gnss_position.accepted + ed.gnss_position.rejected, 299);
+  EXPECT_EQ(dyn.metrics.qp_failures, 0);
+}
+
 TEST(ClosedLoopFourWheel, StraightRoadIsTrackedExactly) {
   RunSpec spec;
   spec.plant = PlantKind::kFourWheel;

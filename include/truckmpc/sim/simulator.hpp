@@ -170,8 +170,13 @@ enum class EstimatorKind {
   /// "odometry_kalman").
   kOdometryKalman,
   /// The EKF of truckmpc/sim/estimator.hpp: GNSS at its own rate, wheel speed and a biased gyro
-  /// (RunSpec::sensors); the controller sees its X, Y, psi, v_x, v_y, r. The default.
+  /// (RunSpec::sensors); the controller sees its X, Y, psi, v_x, v_y, r (scenario name "ekf").
   kEkf,
+  /// The DynamicEkf of truckmpc/sim/estimator.hpp: the same sensors, v_y and r as states of
+  /// the controller's single-track model driven by the steering command, the gyro as a
+  /// measurement (scenario name "ekf_dynamic"). The default (docs/estimator.md: nearer the
+  /// truth than kEkf at every noise level of scenarios/noise.yaml).
+  kEkfDynamic,
 };
 const char* toString(EstimatorKind e) noexcept;
 
@@ -198,8 +203,8 @@ struct RunSpec {
   double position_noise_std_m = 0.0;
   std::uint64_t seed = 1;  ///< seed of the noise
   /// What stands between the sensors and the controller when position_noise_std_m > 0
-  /// (docs/estimator.md); the EKF by default.
-  EstimatorKind estimator = EstimatorKind::kEkf;
+  /// (docs/estimator.md); the dynamic EKF by default.
+  EstimatorKind estimator = EstimatorKind::kEkfDynamic;
   /// The sensors of the EKF (its GNSS position noise is position_noise_std_m).
   SensorSpec sensors;
   double odometry_std_mps = 0.05;  ///< kOdometryKalman: odometry speed noise per axis [m/s]
@@ -293,6 +298,7 @@ struct EstimationMetrics {
   double yaw_rate_rms_rad_s = NAN;        ///< r seen - true [rad/s]
   InnovationStats gnss_position;          ///< EKF: the position updates
   InnovationStats gnss_heading;           ///< EKF: the heading updates (dim 1)
+  InnovationStats gyro;                   ///< dynamic EKF: the gyro updates (dim 1)
   int odometry_skipped = 0;               ///< EKF: non-finite odometry values replaced [-]
   double gyro_bias_true_rad_s = NAN;      ///< EKF: the simulated bias at the end [rad/s]
   double gyro_bias_estimate_rad_s = NAN;  ///< EKF: its estimate at the end [rad/s]
