@@ -727,7 +727,8 @@ void reportTrafficAndRoads(std::ostringstream& md, std::vector<Target>& targets,
         "the target (GCDC accuracy) is on it. Reference → map: the fitted reference's largest "
         "distance to the map where the map is drivable (docs/references.md).\n\n"
      << "Lane error (drivable): the same outside the map's undrivable sections, where the map "
-        "is tighter than the truck can steer (0.9 tan(δ_max) / L) and the reference leaves the "
+        "is tighter than the truck can steer (90 % of the CoG's curvature at full lock, tan δ_max "
+        "/ √(L² + l_r² tan² δ_max)) and the reference leaves the "
         "lane centre by the deviation the loader reports.\n\n";
   mapRoadTable(md, targets, done, "real_road", "real road ", &th);
 }
