@@ -534,8 +534,7 @@ reference::Path readMapRoad(YamlMap& road, const YAML::Node& node, const std::st
                                   " m): refused (field 'road')");
     }
     base.road_warnings.push_back(line);
-    base.spec.map_undrivable_s_m.emplace_back(sec.s_begin_m - 2.0 * o.station_spacing_m,
-                                              sec.s_end_m + 2.0 * o.station_spacing_m);
+    base.spec.map_undrivable_s_m.emplace_back(sec.excluded_begin_m, sec.excluded_end_m);
   }
   base.map_lane = lane;
   base.spec.map_centre = std::shared_ptr<const reference::Polyline>(lane, &lane->centre);

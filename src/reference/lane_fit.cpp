@@ -417,7 +417,9 @@ void collectUndrivable(const Stations& st, const Polyline& map, const std::vecto
     const double rate = j > 0 ? std::abs(st.kappa_base[j] - st.kappa_base[j - 1]) / st.h : 0.0;
     const int merge = static_cast<int>(std::ceil(kSectionMergeGap_m / st.h));
     if (fit.undrivable.empty() || j - merge > static_cast<int>(fit.undrivable.back().s_end_m)) {
-      fit.undrivable.push_back({static_cast<double>(j), static_cast<double>(j), 0.0, 0.0, 0.0});
+      UndrivableSection fresh;
+      fresh.s_begin_m = fresh.s_end_m = static_cast<double>(j);
+      fit.undrivable.push_back(fresh);
     }
     UndrivableSection& sec = fit.undrivable.back();
     sec.s_end_m = j;
@@ -430,14 +432,16 @@ void collectUndrivable(const Stations& st, const Polyline& map, const std::vecto
   for (UndrivableSection& sec : fit.undrivable) {
     sec.s_begin_m = st.map_s[static_cast<int>(sec.s_begin_m)];
     sec.s_end_m = st.map_s[static_cast<int>(sec.s_end_m)];
+    sec.excluded_begin_m = sec.s_begin_m - 2.0 * st.h;
+    sec.excluded_end_m = sec.s_end_m + 2.0 * st.h;
   }
 }
 
 // Reference-to-map deviation, measured on the fitted path every 0.1 m. Returns the pieces
 // (station intervals, from keep_first) where a drivable sample is farther than the tolerance from
 // the map, with that excess [m].
-std::vector<std::pair<int, double>> measureDeviation(const Stations& st, const Polyline& map,
-                                                     double tolerance_m, LaneFit& fit) {
+std::vector<std::pair<int, double>> measureDeviation(const Polyline& map, double tolerance_m,
+                                                     LaneFit& fit) {
   std::vector<std::pair<int, double>> excess;
   double sum = 0.0, sum2 = 0.0;
   int count = 0, hint = -1;
@@ -454,7 +458,7 @@ std::vector<std::pair<int, double>> measureDeviation(const Stations& st, const P
     fit.max_curvature_1pm = std::max(fit.max_curvature_1pm, std::abs(p.curvature_1pm));
     bool inside = false;
     for (const UndrivableSection& sec : fit.undrivable) {
-      inside = inside || (m.s_m >= sec.s_begin_m - 2.0 * st.h && m.s_m <= sec.s_end_m + 2.0 * st.h);
+      inside = inside || sec.excludes(m.s_m);
     }
     if (inside) continue;
     fit.deviation_max_drivable_m = std::max(fit.deviation_max_drivable_m, dev);
@@ -509,7 +513,7 @@ LaneFit fitLane(const RoadCsv& raw, const LaneFitOptions& options) {
     if (closed) q[st.keep_last] = q[st.keep_first];
     fit.road.path = referencePath(st, q, closed, raw.file);
     collectUndrivable(st, map, q, soft_mask, fit);
-    const auto excess = measureDeviation(st, map, options.tolerance_m, fit);
+    const auto excess = measureDeviation(map, options.tolerance_m, fit);
     if (excess.empty() || pass == kTightenings) break;
     const int N = st.keep_last - st.keep_first;
     for (const auto& [piece, e] : excess) {

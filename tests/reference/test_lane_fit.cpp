@@ -266,8 +266,7 @@ TEST(LaneFit, ShippedRoadsStayWithinTheToleranceBetweenStations) {
       hint = m.segment;
       bool inside = false;
       for (const UndrivableSection& sec : fit.undrivable) {
-        inside = inside || (m.s_m >= sec.s_begin_m - 2.0 * o.station_spacing_m &&
-                            m.s_m <= sec.s_end_m + 2.0 * o.station_spacing_m);
+        inside = inside || sec.excludes(m.s_m);
       }
       if (!inside) worst = std::max(worst, std::abs(m.offset_m));
     }

@@ -115,6 +115,10 @@ struct UndrivableSection {
   double map_curvature_1pm = 0.0;         ///< largest |curvature| of the map there [1/m]
   double map_curvature_rate_1pm2 = 0.0;   ///< largest |d curvature / ds| of the map there [1/m^2]
   double deviation_max_m = 0.0;           ///< largest reference-to-map distance there [m]
+  /// The section widened by two station spacings on either side (the stations next to it are
+  /// pulled along): where the deviation and the lane error do not count as "drivable" [m].
+  double excluded_begin_m = 0.0, excluded_end_m = 0.0;
+  bool excludes(double s_m) const { return s_m >= excluded_begin_m && s_m <= excluded_end_m; }
 };
 
 /// The map's lane centre as a polyline: the map's points joined by the interpolating cubic spline
