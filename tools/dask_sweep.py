@@ -3,13 +3,14 @@
 """The Dask driver of `truckmpc sweep --scheduler` and `truckmpc montecarlo --scheduler`.
 
 Reads the run indices to do from stdin (one a line), connects to the Dask scheduler, submits one
-task per run and prints each run's record (one JSON line) on stdout as it completes, then one
-line `#tasks in_process=N subprocess=M`. A task runs in the worker's own process through the
-Python module truckmpc (`truckmpc.sweep_record` / `truckmpc.montecarlo_record`, the file loaded
-once per worker), imported from `--python-path` (the build tree's python folder) or from the
-worker's own sys.path (an installed module). Only where that import fails does a task run the
-executable instead (`truckmpc sweep FILE --index I --record`, a process per run). Either way the
-files must be at the same paths on every worker (docs/sweeps.md).
+task per run and prints each run's record (one JSON line) on stdout as it comes back (a batch of
+finished tasks at a time), then one line `#tasks in_process=N subprocess=M`. A task runs in the
+worker's own process through the Python module truckmpc (`truckmpc.sweep_record` /
+`truckmpc.montecarlo_record`, the file loaded once per worker), imported from `--python-path`
+(the build tree's python folder) or from the worker's own sys.path (an installed module). Only
+where that import fails does a task run the executable instead (`truckmpc sweep FILE --index I
+--record`, a process per run). Either way the files must be at the same paths on every worker
+(docs/sweeps.md).
 
 Scheduling, retries and the loss of a worker are Dask's: a task whose worker dies is re-run on
 another one (the scheduler's allowed-failures), a task that fails is retried `--retries` times.
@@ -20,6 +21,10 @@ import argparse
 import os
 import subprocess
 import sys
+import time
+
+# The driver's pause between two gathers of finished tasks [s] (docs/sweeps.md, "Throughput").
+GATHER_PAUSE_S = 0.2
 
 
 def _module(python_path):
@@ -90,15 +95,22 @@ def main():
                              [args.python_path] * len(indices), [args.truckmpc] * len(indices),
                              [spec] * len(indices), indices, pure=False, retries=args.retries,
                              key=[f"truckmpc-run-{i}-{tag}" for i in indices])
-        # The records as they come back, a batch of finished tasks at a time.
-        for batch in as_completed(futures, with_results=True).batches():
+        # The records as they come back, a batch of finished tasks at a time: one gather per
+        # batch (with_results=True would gather each future on its own, a request to the
+        # scheduler and one from it to a worker per task), then a pause for the next batch to
+        # fill. A record reaches the database at most GATHER_PAUSE_S later than it could.
+        finished = as_completed(futures)
+        for batch in finished.batches():
             lines = []
-            for future, (mode, record) in batch:
+            for mode, record in client.gather(batch):
                 modes[mode] += 1
                 lines.append(record + "\n")
+            for future in batch:
                 future.release()
             sys.stdout.write("".join(lines))
             sys.stdout.flush()
+            if not finished.is_empty():
+                time.sleep(GATHER_PAUSE_S)
     print(f"#tasks in_process={modes['in-process']} subprocess={modes['subprocess']}", flush=True)
 
 
