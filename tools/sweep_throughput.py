@@ -13,7 +13,8 @@ what the other sessions left. The wall time is that of the whole command (loadin
 database, and for Dask the driver's start and the workers' import of the truckmpc module: the
 workers are restarted before each Dask repeat, so no repeat finds them warm). The cluster itself
 is started once, before the first measurement (a cluster is started once and serves many sweeps),
-its workers without Dask's statistical profiler (as docs/sweeps.md advises).
+with the Dask settings docs/sweeps.md advises (tools/dask/truckmpc.yaml: no statistical profiler,
+slower monitors).
 
     /usr/bin/python3 tools/sweep_throughput.py [--truckmpc build/truckmpc] [--repeats 3]
 """
@@ -57,13 +58,15 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--workers", type=int, default=2, help="N: threads and Dask workers")
     args = ap.parse_args()
+    # The Dask settings docs/sweeps.md gives for the scheduler and the workers (no statistical
+    # profiler, slower monitors), read by Dask at import; the driver inherits them.
+    os.environ["DASK_CONFIG"] = os.path.join(HERE, "dask")
     import dask
     import psutil  # a dependency of python3-distributed
     from distributed import Client, LocalCluster
 
-    # As docs/sweeps.md advises for workers: no statistical profiler (it samples the worker's
-    # threads every 10 ms, CPU taken from the runs on a machine without a spare core).
-    dask.config.set({"distributed.worker.profile.enabled": False})
+    if dask.config.get("distributed.admin.tick.interval") != "200ms":
+        sys.exit(f"sweep_throughput.py: {os.environ['DASK_CONFIG']} was not read")
 
     n = args.workers
     modes = [("`--jobs 1` (single process, one thread)", ["--jobs", "1"]),
