@@ -103,6 +103,37 @@ def test_a_killed_worker_loses_no_run_and_repeats_none(local_rows, cluster, tmp_
     assert got == local_rows
 
 
+def _leaves(tree, prefix=""):
+    """The dotted keys of a nested configuration and their values."""
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            yield from _leaves(v, f"{prefix}{k}.")
+        else:
+            yield f"{prefix}{k}", v
+
+
+def test_the_advised_dask_settings_are_dasks_and_change_no_result(local_rows, tmp_path):
+    # tools/dask/truckmpc.yaml, read as DASK_CONFIG=tools/dask would have Dask read it: every key
+    # is one Dask has (a misspelt key would be ignored silently), the workers run with it, and
+    # the results stay bit for bit those of the local pool.
+    import dask
+    folder = os.path.join(HERE, "..", "..", "tools", "dask")
+    settings = dict(_leaves(dask.config.collect(paths=[folder], env={})))
+    assert settings, folder
+    missing = object()
+    unknown = [k for k in settings if dask.config.get(k, default=missing) is missing]
+    assert not unknown, unknown
+    with dask.config.set(settings), LocalCluster(n_workers=2, threads_per_worker=1,
+                                                 processes=True, dashboard_address=None) as c:
+        with Client(c) as client:
+            for key, value in settings.items():
+                assert set(client.run(dask.config.get, key).values()) == {value}, key
+        done = sweep(tmp_path, "--scheduler", c.scheduler_address)
+    assert IN_PROCESS in done.stdout, done.stdout
+    got, n = rows(tmp_path / "results.sqlite")
+    assert n == RUNS and got == local_rows
+
+
 def test_without_the_module_the_tasks_run_the_executable(local_rows, tmp_path, monkeypatch):
     # An executable without build/python beside it and workers that cannot import truckmpc
     # (started without PYTHONPATH): each task runs `truckmpc sweep FILE --index I --record`,
