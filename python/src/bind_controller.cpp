@@ -120,6 +120,7 @@ void bindSettings(py::module_& m) {
       TRUCKMPC_RW(soft_state_bounds) TRUCKMPC_RW(soft_bound_course) TRUCKMPC_RW(slack_weight_linear)
       TRUCKMPC_RW(slack_weight_quadratic) TRUCKMPC_RW(lateral_accel_limit)
       TRUCKMPC_RW(lateral_accel_max_mps2) TRUCKMPC_RW(lateral_accel_transient)
+      TRUCKMPC_RW(lateral_accel_transient_from_mps) TRUCKMPC_RW(lateral_accel_transient_full_mps)
       TRUCKMPC_RW(min_distance_m) TRUCKMPC_RW(headway_s) TRUCKMPC_RW(standstill_distance_m)
       TRUCKMPC_RW(lateral_clearance_m) TRUCKMPC_RW(gap_between_bumpers)
       TRUCKMPC_RW(distance_margin_m) TRUCKMPC_RW(terminal_closing_time_s)

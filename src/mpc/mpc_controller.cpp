@@ -86,6 +86,13 @@ void MpcSettings::validate(const std::string& p) const {
   range(p, "steer_max_rad", steer_max_rad, 0.0, 1.2, true);
   range(p, "jerk_max_mps3", jerk_max_mps3, 0.0, 1e3, true);
   range(p, "steer_rate_max_rad_s", steer_rate_max_rad_s, 0.0, 100.0, true);
+  requireSetting(lateral_accel_transient_from_mps >= 0.0 &&
+                     lateral_accel_transient_from_mps <= lateral_accel_transient_full_mps,
+                 kOwner, p + "lateral_accel_transient_from_mps", lateral_accel_transient_from_mps,
+                 "[0, lateral_accel_transient_full_mps]");
+  requireSetting(lateral_accel_transient_full_mps > 0.0, kOwner,
+                 p + "lateral_accel_transient_full_mps", lateral_accel_transient_full_mps,
+                 "> 0 (+inf: never)");
   rangeEach(p, "state_error_max", state_error_max, 0.0, 1e6, true);
   range(p, "slack_weight_linear", slack_weight_linear, 0.0, 1e9);
   range(p, "slack_weight_quadratic", slack_weight_quadratic, 0.0, 1e9, true);

@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "support/temp_dir.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 
 namespace truckmpc::io {
@@ -165,6 +166,39 @@ TEST(ShippedClosedLoopFourWheel, StopsAtTheEndOfTheRoadAndAtAStopLine) {
     EXPECT_NEAR(end[kX], stop_x, 0.5) << variant;   // at the stop (a straight along +X)
     EXPECT_GE(r.result.metrics.min_speed_mps, 0.0) << variant;
     EXPECT_EQ(r.result.metrics.qp_failures, 0) << variant;
+  }
+}
+
+// Issue 13 item 4: closed-loop stability over the speed range. A start 0.5 or 1 m off a straight
+// road at 5-25 m/s, on both plants, with the default controller (thesis truck: the prediction
+// model oversteers, critical speed 14.2 m/s, so the bicycle plant is open-loop unstable above
+// it): the truck must be back within 0.1 m for good well before the end, with no QP failure and
+// without overshooting by more than the start offset. With the steady-part a_y row at every speed
+// (lateral_accel_transient_from/full_mps = +inf, the first design) the bicycle plant at 20 and
+// 25 m/s swung to 5.1 and 17 m.
+TEST(StabilitySweep, OffsetStartsConvergeAtEverySpeedOnBothPlants) {
+  const truckmpc::testing::TempDir dir;
+  for (const double v : {5.0, 10.0, 15.0, 20.0, 25.0}) {
+    for (const double offset : {0.5, 1.0}) {
+      const std::string yaml =
+          "name: stability_sweep\nplants: [bicycle, four_wheel]\nduration_s: 25\n"
+          "road: {type: straight, length_m: " +
+          std::to_string(30.0 * v + 100.0) +
+          "}\nspeed: {profile: constant, speed_mps: " + std::to_string(v) +
+          "}\ninitial: {lateral_offset_m: " + std::to_string(offset) + "}\n";
+      const ScenarioFile f = loadScenarioFile(dir.write("sweep.yaml", yaml), {});
+      ASSERT_EQ(f.runs.size(), 2u);
+      for (const ScenarioRun& run : f.runs) {
+        const sim::RunResult r = sim::run(run.vehicle, run.trajectory, run.spec);
+        const std::string what =
+            std::to_string(v) + " m/s, " + std::to_string(offset) + " m, " +
+            (run.spec.plant == sim::PlantKind::kBicycle ? "bicycle" : "four-wheel");
+        EXPECT_EQ(r.metrics.qp_failures, 0) << what;
+        EXPECT_LE(r.metrics.all.lateral_max_m, offset + 1e-9) << what;
+        ASSERT_TRUE(std::isfinite(r.metrics.time_to_trajectory_s)) << what;
+        EXPECT_LT(r.metrics.time_to_trajectory_s, 15.0) << what;
+      }
+    }
   }
 }
 

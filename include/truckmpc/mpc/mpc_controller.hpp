@@ -84,6 +84,18 @@ struct MpcSettings {
   /// the complete a_y = v_y_dot + v_x psi_dot, linearised along the previous plan shifted by one
   /// step (at the reference on the first step).
   bool lateral_accel_transient = false;
+  /// Without lateral_accel_transient: the complete a_y from lateral_accel_transient_full_mps of
+  /// reference speed up, blended in (a C^1 smoothstep of the weight on v_y_dot) from
+  /// lateral_accel_transient_from_mps, the steady part alone below it [m/s]. Above the prediction
+  /// model's critical speed (14.2 m/s for the thesis truck) the steady part is blind to its
+  /// side-slip mode: on the bicycle plant at 25 m/s the yaw rate sat at a_y,max / v_x while v_y
+  /// swung to 3 m/s and the 1 m start offset grew to 17 m. At 10 m/s and below the complete a_y
+  /// of a model without tyre relaxation predicts a steering-step spike the plant does not have
+  /// (relaxation time 0.06 s and more, above T_s), and it kept the truck from steering into
+  /// hairpins. Measured choice (docs/controller.md); +inf for both = the steady part at every
+  /// speed, the first design. The thesis' runs at 10 m/s are unchanged (weight 0 at from_mps).
+  double lateral_accel_transient_full_mps = 14.0;
+  double lateral_accel_transient_from_mps = 10.0;
 
   /// Safe distance d_safe = max(d_min, h_safe v + r_safe) to preceding vehicles (eq. 3.29).
   double min_distance_m = 20.0;        ///< floor (table 5.2) [m]

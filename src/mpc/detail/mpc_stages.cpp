@@ -200,6 +200,18 @@ void stateErrorRows(const MpcSettings& s, const MpcInput& in, const QpLayout& l,
 // inconsistent one, e.g. v_y,ref = 0, the model's v_y_dot there is far off and would bind the
 // limit where the truck is nowhere near it); its variation includes v_y_dot unless the steady
 // model is chosen, so the transient of a steering change is limited too.
+// The weight on v_y_dot in the a_y row at reference speed v: 1 with lateral_accel_transient, else
+// 0 below lateral_accel_transient_from_mps, 1 from lateral_accel_transient_full_mps, a C^1
+// smoothstep between.
+double transientWeight(const MpcSettings& s, double v) noexcept {
+  if (s.lateral_accel_transient) return 1.0;
+  const double a = s.lateral_accel_transient_from_mps, b = s.lateral_accel_transient_full_mps;
+  if (!(v > a)) return 0.0;
+  if (v >= b) return 1.0;
+  const double x = (v - a) / (b - a);
+  return x * x * (3.0 - 2.0 * x);
+}
+
 void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const MpcInput& in,
                       const QpLayout& l, const std::vector<Linearisation>& lin, const Condensed& cd,
                       const Plan& prev, qp::QpProblem& q) noexcept {
@@ -211,7 +223,8 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
     Eigen::Matrix<double, 1, kNumStates> gz;
     Eigen::Matrix<double, 1, kNumInputs> gu;
     double a0 = 0.0;
-    if (s.lateral_accel_transient && prev.fresh()) {
+    const double w = transientWeight(s, zr[kVx]);  // on v_y_dot: 0 = the steady part alone
+    if (w > 0.0 && prev.fresh()) {
       // The complete a_y, linearised along the previous plan shifted by one step (the motion the
       // truck is actually on), expressed in the errors to the reference:
       // a_y ~= a_y(z_p, u_p) + g_z (z_ref - z_p + z~) + g_u (u_ref - u_p + u~).
@@ -221,18 +234,17 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
       InputMatrix Bp;
       State fp;
       model.continuous(zp, up, Ap, Bp, fp);
-      gz = Ap.row(kVy) + zp[kVx] * Ap.row(kPsi);
+      gz = w * Ap.row(kVy) + zp[kVx] * Ap.row(kPsi);
       gz(kVx) += fp[kPsi];
-      gu = Bp.row(kVy) + zp[kVx] * Bp.row(kPsi);
+      gu = w * Bp.row(kVy) + zp[kVx] * Bp.row(kPsi);
       State dz = zr - zp;
       dz[kPsi] = wrapAngle(dz[kPsi]);
-      a0 = fp[kVy] + zp[kVx] * fp[kPsi] + gz.dot(dz) + gu.dot(in.u_ref[i] - up);
+      a0 = w * fp[kVy] + zp[kVx] * fp[kPsi] + gz.dot(dz) + gu.dot(in.u_ref[i] - up);
     } else {
       const double vx = zr[kVx];
-      const double transient = s.lateral_accel_transient ? 1.0 : 0.0;
-      gz = transient * lin[i].A_c.row(kVy) + vx * lin[i].A_c.row(kPsi);
+      gz = w * lin[i].A_c.row(kVy) + vx * lin[i].A_c.row(kPsi);
       gz(kVx) += lin[i].f_c[kPsi];
-      gu = transient * lin[i].B_c.row(kVy) + vx * lin[i].B_c.row(kPsi);
+      gu = w * lin[i].B_c.row(kVy) + vx * lin[i].B_c.row(kPsi);
       a0 = vx * lin[i].f_c[kPsi];
     }
     auto row_up = q.C.row(r_up);
