@@ -546,6 +546,47 @@ TEST(DynamicEkf, NonFiniteInputsAreSkippedNotPropagated) {
   EXPECT_TRUE(ekf.vehicleState().allFinite());
 }
 
+// A gyro that disagrees for max_consecutive_rejections updates in a row (a 0.3 rad/s step, far
+// beyond the gate) re-initialises the yaw rate from it: r = g - b, with r's covariances those of
+// -b. The covariance must stay a covariance (symmetric, positive definite: its Cholesky factor
+// exists) through the reset and the updates after it, and the filter must then follow the gyro.
+TEST(DynamicEkf, AGyroResetKeepsTheCovariancePositiveDefinite) {
+  DynamicEkf ekf(thesisModel(), dynamicSettings(0.3));
+  ekf.updateGyro(0.0);
+  ASSERT_TRUE(ekf.initialise(0.0, 0.0, 0.0, 0.05));
+  auto positiveDefinite = [](const DynamicEkf::Matrix& p) {
+    const double asym = (p - p.transpose()).cwiseAbs().maxCoeff();
+    return asym <= 1e-12 * p.cwiseAbs().maxCoeff() &&
+           Eigen::LLT<DynamicEkf::Matrix>(p).info() == Eigen::Success;
+  };
+  double x = 0.0;
+  for (int k = 0; k < 200; ++k) {  // 2 s straight at 10 m/s, consistent gyro
+    ekf.predict(10.0, 0.0, 0.01);
+    ekf.updateGyro(0.0);
+    x += 0.1;
+    if (k % 10 == 9) ekf.updatePosition(x, 0.0);
+  }
+  ASSERT_TRUE(positiveDefinite(ekf.covariance()));
+  const double jump = 0.3;  // rad/s: the gyro now reads a yaw rate the model cannot have
+  int resets = 0;
+  for (int k = 0; k < 30; ++k) {
+    ekf.predict(10.0, 0.0, 0.01);
+    if (ekf.updateGyro(jump) == UpdateOutcome::kReset) {
+      ++resets;
+      EXPECT_NEAR(ekf.mean()[DynamicEkf::kEr], jump - ekf.mean()[DynamicEkf::kEbias], 1e-12);
+      EXPECT_TRUE(positiveDefinite(ekf.covariance())) << "right after the reset, k = " << k;
+    }
+  }
+  EXPECT_GE(resets, 1);
+  EXPECT_EQ(ekf.gyroStats().resets, resets);
+  for (int k = 0; k < 100; ++k) {
+    ekf.predict(10.0, 0.0, 0.01);
+    ekf.updateGyro(jump);
+    ASSERT_TRUE(positiveDefinite(ekf.covariance())) << "after the reset, k = " << k;
+  }
+  EXPECT_TRUE(ekf.mean().allFinite());
+}
+
 TEST(DynamicEkf, AStepAllocatesNothing) {
   if (!kCountingAllocations) GTEST_SKIP() << "allocation counting is off (sanitizer build)";
   DynamicEkfSettings d = dynamicSettings(0.3);
