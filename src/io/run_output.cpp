@@ -138,6 +138,7 @@ nlohmann::ordered_json summaryObject(const ScenarioRun& run, const sim::RunResul
   p["r_diag"] = vecJson<2>(c.r_diag);
   p["lateral_accel_limit"] = c.lateral_accel_limit;
   p["lateral_accel_transient"] = c.lateral_accel_transient;
+  p["lateral_accel_steering_step"] = c.lateral_accel_steering_step;
   p["affine_residual"] = c.affine_residual;
   p["prediction_heading"] = vehicle::toString(c.model.heading);
   p["plant_heading"] = vehicle::toString(s.plant_heading);

@@ -107,6 +107,8 @@ void readController(YamlMap& c, mpc::MpcSettings& s) {
       c.number("lateral_accel_transient_from_mps", -kInf, kInf, s.lateral_accel_transient_from_mps);
   s.lateral_accel_transient_full_mps =
       c.number("lateral_accel_transient_full_mps", -kInf, kInf, s.lateral_accel_transient_full_mps);
+  s.lateral_accel_steering_step =
+      c.boolean("lateral_accel_steering_step", s.lateral_accel_steering_step);
   s.lateral_accel_max_mps2 =
       c.number("lateral_accel_max_mps2", -kInf, kInf, s.lateral_accel_max_mps2);
   s.min_distance_m = c.number("min_distance_m", -kInf, kInf, s.min_distance_m);

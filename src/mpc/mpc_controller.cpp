@@ -167,6 +167,12 @@ MpcController::MpcController(const vehicle::VehicleParams& params, const MpcSett
       own_rear_m_(settings.gap_between_bumpers ? params.chassis.rearBumperM() : 0.0),
       settings_(settings) {
   settings_.validate();
+  // Never command a steering rate the vehicle's actuator cannot follow (its rate limit, when
+  // the vehicle has one): the prediction would assume steering the truck does not get.
+  if (params.steering.rate_limit_rad_s > 0.0) {
+    settings_.steer_rate_max_rad_s =
+        std::min(settings_.steer_rate_max_rad_s, params.steering.rate_limit_rad_s);
+  }
   if (!model_) throw std::invalid_argument("mpc prediction model is null");
   if (model_->numStates() != kNumStates) {
     throw std::invalid_argument("mpc prediction model has " + std::to_string(model_->numStates()) +

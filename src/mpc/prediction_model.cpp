@@ -1,6 +1,8 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 #include "truckmpc/mpc/prediction_model.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -8,11 +10,29 @@ namespace truckmpc::mpc {
 
 BicyclePrediction::BicyclePrediction(const vehicle::VehicleParams& params,
                                      const vehicle::BicycleOptions& options, int substeps)
-    : model_(params, options), substeps_(substeps) {
+    : model_(params, options),
+      substeps_(substeps),
+      relaxation_m_(params.tyre.relaxation_length_m),
+      steering_lag_s_(params.steering.time_constant_s) {
   if (substeps < 1 || substeps > 64 || (substeps & (substeps - 1)) != 0) {
     throw std::invalid_argument("prediction substeps " + std::to_string(substeps) +
                                 " is not allowed; allowed: a power of two in [1, 64]");
   }
+}
+
+double BicyclePrediction::steeringStepShare(double vx_mps, double dt_s) const noexcept {
+  const double v = std::abs(vx_mps);
+  const double ta = steering_lag_s_;
+  // tau_r = sigma / v; at standstill the relaxation never completes (share 0 if sigma > 0).
+  if (relaxation_m_ > 0.0 && !(v > 0.0)) return 0.0;
+  const double tr = relaxation_m_ > 0.0 ? relaxation_m_ / v : 0.0;
+  if (!(dt_s > 0.0)) return 0.0;
+  if (ta <= 0.0 && tr <= 0.0) return 1.0;
+  if (ta <= 0.0 || tr <= 0.0) return 1.0 - std::exp(-dt_s / std::max(ta, tr));
+  if (std::abs(ta - tr) < 1e-9 * std::max(ta, tr)) {
+    return 1.0 - (1.0 + dt_s / ta) * std::exp(-dt_s / ta);
+  }
+  return 1.0 - (ta * std::exp(-dt_s / ta) - tr * std::exp(-dt_s / tr)) / (ta - tr);
 }
 
 void BicyclePrediction::continuous(const State& z, const Input& u, StateMatrix& A, InputMatrix& B,

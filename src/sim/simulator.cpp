@@ -144,6 +144,13 @@ vehicle::VehicleParams predictionParams(const vehicle::VehicleParams& params, Pl
     prediction.chassis.cornering_stiffness_front_n_rad = probe.corneringStiffnessFrontNRad();
     prediction.chassis.cornering_stiffness_rear_n_rad = probe.corneringStiffnessRearNRad();
   }
+  // The bicycle plant's tyre force follows the slip at once and its steering the command (the
+  // vehicle's actuator lag is the four-wheel plant's): neither lag for the a_y rows.
+  if (plant == PlantKind::kBicycle) {
+    prediction.tyre.relaxation_length_m = 0.0;
+    prediction.steering.time_constant_s = 0.0;
+    prediction.steering.rate_limit_rad_s = 0.0;
+  }
   return prediction;
 }
 
@@ -534,7 +541,12 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
   out.spec = spec;
   out.trace.reserve(steps);
 
-  mpc::MpcController controller(predictionParams(params, spec.plant, spec.prediction_tyres), cs);
+  vehicle::VehicleParams prediction = predictionParams(params, spec.plant, spec.prediction_tyres);
+  // The scenario's actuator rate replaces the vehicle file's in the four-wheel plant (plants.cpp).
+  if (spec.plant == PlantKind::kFourWheel && spec.steering_actuator_rate_rad_s > 0.0) {
+    prediction.steering.rate_limit_rad_s = spec.steering_actuator_rate_rad_s;
+  }
+  mpc::MpcController controller(prediction, cs);
   const std::unique_ptr<detail::Plant> plant = detail::makePlant(params, spec);
   plant->reset(initialState(ref, spec));
 

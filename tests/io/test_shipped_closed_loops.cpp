@@ -93,11 +93,13 @@ TEST(ShippedClosedLoopFourWheel, TurnWithinGcdcAccuracyAndEndsHeadingNorth) {
 }
 
 // The run that sets the suite's missed a_y target ("lateral acceleration <= 2 m/s² in every run
-// without noise"). Known miss: at t ~ 10.1 s, behind the slowing vehicle in the target lane, the
+// without noise"). Known miss: at t ~ 10.2 s, behind the slowing vehicle in the target lane, the
 // controller steps the acceleration command to its 1 m/s^2 limit and the steering swings from
-// -0.02 to -0.12 to +0.08 rad within 0.6 s; |a_y| reaches about 6 m/s^2 at a plant step and the
-// lateral error 0.15 m. What holds is checked; the comfort limit is reported as a skip, so that
-// every ctest run lists it until the controller meets it (the test then passes on its own).
+// -0.03 to -0.06 to +0.02 rad within 0.4 s; |a_y| reaches about 3 m/s^2 at a plant step (6 m/s^2
+// before the a_y rows held the steering step's jump), the truck's own v_y_dot at the reversal,
+// which the steady a_y row at 10 m/s does not see (docs/controller.md). What holds is checked;
+// the comfort limit is reported as a skip, so that every ctest run lists it until the controller
+// meets it (the test then passes on its own).
 TEST(ShippedClosedLoopFourWheel, LaneChangeIntoTrafficKeepsTheSafeDistanceAndTheComfortLimit) {
   const FourWheelRun r = runShipped("lane_change_into_traffic");
   const sim::RunMetrics& m = r.result.metrics;

@@ -191,6 +191,77 @@ TEST(MpcController, SteeringStepIsRateLimited) {
   }
 }
 
+// A vehicle's steering actuator bounds the commanded rate: with rate_limit_rad_s = 0.35 the
+// controller steps by at most 0.35 rad/s * T_s, not by the settings' 3 rad/s (the command the
+// actuator cannot follow is a prediction the truck does not get).
+TEST(MpcController, NeverCommandsFasterThanTheVehiclesSteeringActuator) {
+  auto params = vehicle::loadDefaultTruck();
+  params.steering.rate_limit_rad_s = 0.35;
+  const vehicle::BicycleModel model(params);
+  MpcSettings s;
+  s.lateral_accel_limit = false;
+  s.rate_weight_diag.setZero();
+  MpcController mpc(params, s);
+  EXPECT_EQ(mpc.settings().steer_rate_max_rad_s, 0.35);
+  testing::ConsistentReference ref;
+  State z = State::Zero();
+  z[kVx] = 10.0;
+  for (int i = 0; i < 40; ++i) {
+    ref.z.push_back(z);
+    ref.u.push_back(Input(0.0, 0.3));
+    z = model.step(z, Input(0.0, 0.3), kDt);
+  }
+  const auto& r = mpc.step(window(ref, 0, s.horizon, ref.z[0], Input::Zero()));
+  ASSERT_EQ(r.status, MpcStatus::kOptimal);
+  const double max_step = 0.35 * s.dt_s;
+  EXPECT_NEAR(r.u[kSteer], max_step, 1e-9);
+  double prev = 0.0;
+  for (const auto& u : r.u_pred) {
+    EXPECT_LE(std::abs(u[kSteer] - prev), max_step + 1e-9);
+    prev = u[kSteer];
+  }
+}
+
+// Issue 13 item 1: the steering step under the zero-order hold spends the a_y budget. From 3.5 m
+// off a straight path at 10 m/s (v_y = yaw rate = 0, so the steady a_y v_x psi_dot is zero at the
+// step) the first step's jump of v_y_dot, p g |delta_0 - delta_prev|, stays within a_y,max: g =
+// d v_y_dot / d delta of the bicycle model, p = 1 - exp(-v_x T_s / sigma) the share of it the
+// tyre relaxation lets through in one hold. Without the step term the steady row leaves the first
+// step to the rate limit, 0.15 rad (7.07 m/s^2 at a plant step of the four-wheel plant).
+TEST(MpcController, FirstSteeringStepStaysWithinTheLateralAccelBudget) {
+  const auto params = vehicle::loadDefaultTruck();
+  ASSERT_GT(params.tyre.relaxation_length_m, 0.0);
+  ASSERT_EQ(params.steering.time_constant_s, 0.0);
+  const vehicle::BicycleModel model(params);
+  testing::ConsistentReference ref;
+  State z = State::Zero();
+  z[kVx] = 10.0;
+  for (int i = 0; i < 40; ++i) {
+    ref.z.push_back(z);
+    ref.u.push_back(Input::Zero());
+    z = model.step(z, Input::Zero(), kDt);
+  }
+  State z0 = ref.z[0];
+  z0[kY] = 3.5;
+  StateMatrix A;
+  InputMatrix B;
+  model.jacobians(ref.z[0], Input::Zero(), A, B);
+  const double p = 1.0 - std::exp(-10.0 * kDt / params.tyre.relaxation_length_m);
+  const double jump_per_rad = p * B(kVy, kSteer);
+  MpcSettings s;
+  MpcController with_step(params, s);
+  const auto& r = with_step.step(window(ref, 0, s.horizon, z0, Input::Zero()));
+  ASSERT_EQ(r.status, MpcStatus::kOptimal);
+  EXPECT_LT(r.u[kSteer], -0.005);  // it steers back towards the path
+  EXPECT_LE(jump_per_rad * std::abs(r.u[kSteer]), s.lateral_accel_max_mps2 + 1e-6);
+  // The contrast: the earlier design's first step is the rate limit's.
+  s.lateral_accel_steering_step = false;
+  MpcController steady_only(params, s);
+  const auto& r0 = steady_only.step(window(ref, 0, s.horizon, z0, Input::Zero()));
+  ASSERT_EQ(r0.status, MpcStatus::kOptimal);
+  EXPECT_NEAR(r0.u[kSteer], -s.steer_rate_max_rad_s * s.dt_s, 1e-6);
+}
+
 TEST(MpcController, NeverPredictedCloserThanSafeDistanceToSlowerVehicle) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel plant(params);

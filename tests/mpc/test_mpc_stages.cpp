@@ -247,25 +247,50 @@ TEST(MpcStages, CourseErrorRowIsHeadingPlusSideSlip) {
 // The a_y row on a cold start (transient model): its value for a small planted u~ is the a_y of
 // the nonlinear model along the linear prediction, minus v_y_dot at the reference (the value
 // there is taken as the steady v_x psi_dot), to second order in u~.
-TEST(MpcStages, LateralAccelRowsAreTheLinearisedAccel) {
+// The a_y rows against the bicycle model's a_y, perturbed by small input deviations: the complete
+// a_y = v_y_dot + v_x psi_dot (lateral_accel_transient) and the steady v_x psi_dot alone, each
+// plus the steering step's jump (p - w) g (delta_i - delta_{i-1}) with g = d v_y_dot / d delta
+// at the reference, w the row's weight on v_y_dot (1 and 0) and p = 1 - exp(-v_x T_s / sigma) the
+// share of the jump the thesis truck's tyre relaxation (sigma = 0.6 m) lets through in one hold.
+void expectLateralAccelRows(bool transient) {
   Fixture f(6, 8);
-  f.s.lateral_accel_transient = true;
+  f.s.lateral_accel_transient = transient;
+  f.s.lateral_accel_transient_from_mps = 30.0;  // steady part alone where not transient
+  f.s.lateral_accel_transient_full_mps = 40.0;
   f.condense();
   lateralAccelRows(*f.model, f.s, f.in, f.l, f.lin, f.cd, f.plan, f.q);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(f.l.n);
   x.head(f.l.nu) = 1e-3 * Eigen::VectorXd::LinSpaced(f.l.nu, -1.0, 1.0);
   const Eigen::VectorXd zt = f.cd.Gamma * x.head(f.l.nu) + f.cd.e;
   const Eigen::VectorXd v = f.q.C * x;
+  const double sigma = f.params.tyre.relaxation_length_m;
+  ASSERT_GT(sigma, 0.0);
+  ASSERT_EQ(f.params.steering.time_constant_s, 0.0);
+  const double w = transient ? 1.0 : 0.0;
   for (int i = 0; i < 6; ++i) {
     const State z = f.ref.z[i] + (i == 0 ? f.cd.zt0 : State(zt.segment<6>(6 * (i - 1))));
     const Input u = f.ref.u[i] + x.segment<2>(2 * i);
+    const Input u_before = i == 0 ? f.in.u_prev : Input(f.ref.u[i - 1] + x.segment<2>(2 * i - 2));
     const State fz = f.bicycle.derivative(z, u);
     const State f0 = f.bicycle.derivative(f.ref.z[i], f.ref.u[i]);
-    const double ay = fz[kVy] + z[kVx] * fz[kPsi] - f0[kVy];
+    StateMatrix A;
+    InputMatrix B;
+    f.bicycle.jacobians(f.ref.z[i], f.ref.u[i], A, B);
+    const double p = 1.0 - std::exp(-f.ref.z[i][kVx] * kDt / sigma);
+    const double jump = (p - w) * B(kVy, kSteer) * (u[kSteer] - u_before[kSteer]);
+    const double ay = w * (fz[kVy] - f0[kVy]) + z[kVx] * fz[kPsi] + jump;
     const int r = f.l.row_ay + 2 * i;
     EXPECT_NEAR(v(r) - f.q.u_c(r), ay - f.s.lateral_accel_max_mps2, 1e-4) << i;
     EXPECT_NEAR(v(r + 1) - f.q.l_c(r + 1), ay + f.s.lateral_accel_max_mps2, 1e-4) << i;
   }
+}
+
+TEST(MpcStages, LateralAccelRowsAreTheLinearisedAccel) {
+  expectLateralAccelRows(true);
+}
+
+TEST(MpcStages, SteadyLateralAccelRowsAddTheSteeringStepsJump) {
+  expectLateralAccelRows(false);
 }
 
 // The gap rows against the gap of the linear prediction to a constant-velocity vehicle in the

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -213,6 +214,50 @@ TEST_P(PredictionModelTest, UnconstrainedMpcEqualsLqSolution) {
     EXPECT_NEAR(r.u_pred[i][kAccel], lq(2 * i) + u[i][kAccel], 1e-8);
     EXPECT_NEAR(r.u_pred[i][kSteer], lq(2 * i + 1) + u[i][kSteer], 1e-8);
   }
+}
+
+// BicyclePrediction::steeringStepShare against the two lags integrated numerically: a unit step
+// of the command through the actuator lag d(delta)/dt = (1 - delta) / tau_a, then the tyre's
+// d(s)/dt = (delta - s) v / sigma (RK4, 1e-5 s steps), at t = T_s; one lag alone, both equal,
+// neither, and standstill (the relaxation never completes).
+TEST(BicyclePredictionShare, SteeringStepShareIsTheStepResponseOfBothLags) {
+  auto share = [](double tau_a, double sigma, double v, double dt) {
+    auto p = vehicle::loadDefaultTruck();
+    p.steering.time_constant_s = tau_a;
+    p.tyre.relaxation_length_m = sigma;
+    return BicyclePrediction(p, vehicle::BicycleOptions{}, 1).steeringStepShare(v, dt);
+  };
+  auto integrated = [](double tau_a, double sigma, double v, double dt) {
+    auto rhs = [&](const Eigen::Vector2d& x) {
+      const double d = tau_a > 0.0 ? (1.0 - x[0]) / tau_a : 0.0;
+      const double delta = tau_a > 0.0 ? x[0] : 1.0;
+      const double s = sigma > 0.0 ? (delta - x[1]) * v / sigma : 0.0;
+      return Eigen::Vector2d(d, s);
+    };
+    Eigen::Vector2d x(tau_a > 0.0 ? 0.0 : 1.0, 0.0);
+    const int n = static_cast<int>(std::lround(dt / 1e-5));
+    const double h = dt / n;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d k1 = rhs(x), k2 = rhs(x + 0.5 * h * k1), k3 = rhs(x + 0.5 * h * k2),
+                            k4 = rhs(x + h * k3);
+      x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    return sigma > 0.0 ? x[1] : (tau_a > 0.0 ? x[0] : 1.0);
+  };
+  for (const auto& [tau_a, sigma, v] : std::vector<std::array<double, 3>>{{0.0, 0.6, 10.0},
+                                                                          {0.0, 0.6, 3.5},
+                                                                          {0.15, 0.0, 10.0},
+                                                                          {0.15, 0.6, 10.0},
+                                                                          {0.15, 0.6, 25.0},
+                                                                          {0.06, 0.6, 10.0},
+                                                                          {0.1, 0.3, 2.0}}) {
+    EXPECT_NEAR(share(tau_a, sigma, v, 0.05), integrated(tau_a, sigma, v, 0.05), 1e-9)
+        << tau_a << " " << sigma << " " << v;
+  }
+  EXPECT_EQ(share(0.0, 0.0, 10.0, 0.05), 1.0);
+  EXPECT_EQ(share(0.0, 0.6, 0.0, 0.05), 0.0);
+  // The single lag in closed form: 1 - exp(-v T / sigma).
+  EXPECT_NEAR(share(0.0, 0.6, 10.0, 0.05), 1.0 - std::exp(-10.0 * 0.05 / 0.6), 1e-15);
 }
 
 INSTANTIATE_TEST_SUITE_P(Registered, PredictionModelTest,

@@ -96,6 +96,14 @@ struct MpcSettings {
   /// speed, the first design. The thesis' runs at 10 m/s are unchanged (weight 0 at from_mps).
   double lateral_accel_transient_full_mps = 14.0;
   double lateral_accel_transient_from_mps = 10.0;
+  /// The a_y rows add (p - w) g (delta_i - delta_{i-1}): the jump of v_y_dot that a steering
+  /// step under the zero-order hold gives before v_y and the yaw rate move (g = d v_y_dot /
+  /// d delta), of which the vehicle reaches the share p within the hold (its actuator and tyre
+  /// lags, PredictionModel::steeringStepShare), less the w g delta_i the row holds through v_y_dot
+  /// (w its weight on v_y_dot). Without it the steady row let the steering step at its rate
+  /// limit: a 3.5 m start offset at 10 m/s peaked at 7.07 m/s^2 in the four-wheel plant. false =
+  /// the earlier design (docs/controller.md, "The steering step's jump").
+  bool lateral_accel_steering_step = true;
 
   /// Safe distance d_safe = max(d_min, h_safe v + r_safe) to preceding vehicles (eq. 3.29).
   double min_distance_m = 20.0;        ///< floor (table 5.2) [m]

@@ -46,6 +46,17 @@ class PredictionModel {
                          Linearisation& out) const noexcept = 0;
   /// The discrete prediction step F(z, u) over dt_s [s].
   virtual State step(const State& z, const Input& u, double dt_s) const noexcept = 0;
+
+  /// The share of a steering step's immediate effect on the front tyre force that the vehicle
+  /// the model stands for has reached dt_s [s] after the step, at speed vx_mps [m/s]: 1 where
+  /// the model's own response is the vehicle's; below 1 where the vehicle has lags the model does
+  /// not (a steering actuator, tyre relaxation). The a_y rows size the jump of v_y_dot after a
+  /// steering step with it (MpcSettings::lateral_accel_steering_step).
+  virtual double steeringStepShare(double vx_mps, double dt_s) const noexcept {
+    (void)vx_mps;
+    (void)dt_s;
+    return 1.0;
+  }
 };
 
 /// The dynamic bicycle model of vehicle::BicycleModel as the prediction: `substeps` forward
@@ -62,6 +73,11 @@ class BicyclePrediction final : public PredictionModel {
   void linearise(const State& z, const Input& u, double dt_s,
                  Linearisation& out) const noexcept override;
   State step(const State& z, const Input& u, double dt_s) const noexcept override;
+  /// The bicycle model's tyres and steering respond at once; the vehicle's steering actuator
+  /// (first-order lag tau_a, VehicleParams::steering) and tyre relaxation (tau_r = sigma / v_x,
+  /// BurckhardtParams::relaxation_length_m) are two first-order lags in series: the step
+  /// response 1 - (tau_a e^(-t/tau_a) - tau_r e^(-t/tau_r)) / (tau_a - tau_r) at t = dt_s.
+  double steeringStepShare(double vx_mps, double dt_s) const noexcept override;
 
   const vehicle::BicycleModel& model() const { return model_; }
   int substeps() const { return substeps_; }
@@ -69,6 +85,8 @@ class BicyclePrediction final : public PredictionModel {
  private:
   vehicle::BicycleModel model_;
   int substeps_;
+  double relaxation_m_;
+  double steering_lag_s_;
 };
 
 }  // namespace truckmpc::mpc

@@ -380,7 +380,8 @@ struct RunResult {
 using QpObserver = std::function<void(int step, const qp::QpProblem& problem)>;
 
 /// The parameters of the controller's prediction model (and of a dynamic steady-state
-/// reference) for a run: the plant's own small-slip tyre stiffness, or table 5.1.
+/// reference) for a run: the plant's own small-slip tyre stiffness, or table 5.1; no tyre
+/// relaxation and no steering-actuator lag on the bicycle plant, which has neither.
 vehicle::VehicleParams predictionParams(const vehicle::VehicleParams& params, PlantKind plant,
                                         PredictionTyres tyres);
 

@@ -247,6 +247,17 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
       gu = w * lin[i].B_c.row(kVy) + vx * lin[i].B_c.row(kPsi);
       a0 = vx * lin[i].f_c[kPsi];
     }
+    // The jump of v_y_dot a steering step under the zero-order hold gives, g (delta_i -
+    // delta_{i-1}) with g = d v_y_dot / d delta, delta = delta_ref + delta~, delta_{-1} = u_prev:
+    // of it the vehicle reaches the share p within the hold (its actuator and tyre lags), and the
+    // row already holds w g delta_i through v_y_dot, so it adds (p - w) g (delta_i - delta_{i-1}).
+    double c_step = 0.0;
+    if (s.lateral_accel_steering_step) {
+      c_step = (model.steeringStepShare(zr[kVx], s.dt_s) - w) * lin[i].B_c(kVy, kSteer);
+    }
+    const double steer_before = i == 0 ? in.u_prev[kSteer] : in.u_ref[i - 1][kSteer];
+    gu(kSteer) += c_step;
+    a0 += c_step * (in.u_ref[i][kSteer] - steer_before);
     auto row_up = q.C.row(r_up);
     if (i == 0) {
       a0 += gz.dot(cd.zt0);
@@ -254,6 +265,7 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
       const int gr = kNumStates * (i - 1);
       row_up.head(kNumInputs * i).noalias() =
           gz * cd.Gamma.block(gr, 0, kNumStates, kNumInputs * i);
+      row_up(kNumInputs * (i - 1) + kSteer) -= c_step;
       a0 += gz.dot(cd.e.segment<kNumStates>(gr));
     }
     row_up.segment<kNumInputs>(kNumInputs * i) = gu;
