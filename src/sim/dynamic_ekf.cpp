@@ -178,73 +178,29 @@ UpdateOutcome DynamicEkf::updateGyro(double gyro_rad_s) noexcept {
   h(0, kEbias) = 1.0;
   Eigen::Matrix<double, 1, 1> r;
   r(0, 0) = s_.base.gyro_std_rad_s * s_.base.gyro_std_rad_s;
-  const UpdateOutcome o = detail::kalmanUpdate<kN, 1>(x_, p_, nu, h, r, gate1_, kEpsi, gyro_stats_,
-                                                      gyro_rejections_, last_nis_);
-  if (o == UpdateOutcome::kRejected && gyro_rejections_ >= s_.base.max_consecutive_rejections) {
-    // The gyro has disagreed for too long: the yaw rate from it, r = g - b with the bias kept,
-    // so that r's covariances are the bias's with the opposite sign (plus the gyro's noise).
-    x_[kEr] = gyro_rad_s - x_[kEbias];
-    p_.row(kEr) = -p_.row(kEbias);
-    p_.col(kEr) = -p_.col(kEbias);
-    p_(kEr, kEr) = r(0, 0) + p_(kEbias, kEbias);
-    gyro_rejections_ = 0;
-    ++gyro_stats_.resets;
-    return UpdateOutcome::kReset;
-  }
-  return o;
+  return detail::gatedUpdate<kN, 1>(
+      x_, p_, nu, h, r, kEpsi,
+      {gate1_, s_.base.max_consecutive_rejections, gyro_stats_, gyro_rejections_, last_nis_}, [&] {
+        // The gyro has disagreed for too long: the yaw rate from it, r = g - b with the bias
+        // kept, so that r's covariances are the bias's with the opposite sign (plus the gyro's
+        // noise).
+        x_[kEr] = gyro_rad_s - x_[kEbias];
+        p_.row(kEr) = -p_.row(kEbias);
+        p_.col(kEr) = -p_.col(kEbias);
+        p_(kEr, kEr) = r(0, 0) + p_(kEbias, kEbias);
+      });
 }
 
 UpdateOutcome DynamicEkf::updatePosition(double x_m, double y_m) noexcept {
-  if (!std::isfinite(x_m) || !std::isfinite(y_m)) {
-    ++pos_stats_.skipped_nonfinite;
-    return UpdateOutcome::kSkippedNonFinite;
-  }
-  const Eigen::Vector2d nu(x_m - x_[kEx], y_m - x_[kEy]);
-  Eigen::Matrix<double, 2, kN> h = Eigen::Matrix<double, 2, kN>::Zero();
-  h(0, kEx) = 1.0;
-  h(1, kEy) = 1.0;
-  const double sp2 = s_.base.gnss_position_std_m * s_.base.gnss_position_std_m;
-  const Eigen::Matrix2d r = sp2 * Eigen::Matrix2d::Identity();
-  const UpdateOutcome o = detail::kalmanUpdate<kN, 2>(x_, p_, nu, h, r, gate2_, kEpsi, pos_stats_,
-                                                      pos_rejections_, last_nis_);
-  if (o == UpdateOutcome::kRejected && pos_rejections_ >= s_.base.max_consecutive_rejections) {
-    x_[kEx] = x_m;
-    x_[kEy] = y_m;
-    for (int i : {kEx, kEy}) {
-      p_.row(i).setZero();
-      p_.col(i).setZero();
-      p_(i, i) = sp2;
-    }
-    pos_rejections_ = 0;
-    ++pos_stats_.resets;
-    return UpdateOutcome::kReset;
-  }
-  return o;
+  return detail::positionUpdate<kEx, kEy, kEpsi>(
+      x_, p_, x_m, y_m, s_.base.gnss_position_std_m,
+      {gate2_, s_.base.max_consecutive_rejections, pos_stats_, pos_rejections_, last_nis_});
 }
 
 UpdateOutcome DynamicEkf::updateHeading(double heading_rad) noexcept {
-  if (!std::isfinite(heading_rad) || !(s_.base.gnss_heading_std_rad > 0.0)) {
-    ++head_stats_.skipped_nonfinite;
-    return UpdateOutcome::kSkippedNonFinite;
-  }
-  Eigen::Matrix<double, 1, 1> nu;
-  nu[0] = wrapAngle(heading_rad - x_[kEpsi]);
-  Eigen::Matrix<double, 1, kN> h = Eigen::Matrix<double, 1, kN>::Zero();
-  h(0, kEpsi) = 1.0;
-  Eigen::Matrix<double, 1, 1> r;
-  r(0, 0) = s_.base.gnss_heading_std_rad * s_.base.gnss_heading_std_rad;
-  const UpdateOutcome o = detail::kalmanUpdate<kN, 1>(x_, p_, nu, h, r, gate1_, kEpsi, head_stats_,
-                                                      head_rejections_, last_nis_);
-  if (o == UpdateOutcome::kRejected && head_rejections_ >= s_.base.max_consecutive_rejections) {
-    x_[kEpsi] = wrapAngle(heading_rad);
-    p_.row(kEpsi).setZero();
-    p_.col(kEpsi).setZero();
-    p_(kEpsi, kEpsi) = r(0, 0);
-    head_rejections_ = 0;
-    ++head_stats_.resets;
-    return UpdateOutcome::kReset;
-  }
-  return o;
+  return detail::headingUpdate<kEpsi>(
+      x_, p_, heading_rad, s_.base.gnss_heading_std_rad,
+      {gate1_, s_.base.max_consecutive_rejections, head_stats_, head_rejections_, last_nis_});
 }
 
 State DynamicEkf::vehicleState() const noexcept {

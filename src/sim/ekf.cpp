@@ -181,58 +181,15 @@ void Ekf::predict(const OdometrySample& odo, double dt_s) noexcept {
 }
 
 UpdateOutcome Ekf::updatePosition(double x_m, double y_m) noexcept {
-  if (!std::isfinite(x_m) || !std::isfinite(y_m)) {
-    ++pos_stats_.skipped_nonfinite;
-    return UpdateOutcome::kSkippedNonFinite;
-  }
-  const Eigen::Vector2d nu(x_m - x_[kEx], y_m - x_[kEy]);
-  Eigen::Matrix<double, 2, kN> h = Eigen::Matrix<double, 2, kN>::Zero();
-  h(0, kEx) = 1.0;
-  h(1, kEy) = 1.0;
-  const double sp2 = s_.gnss_position_std_m * s_.gnss_position_std_m;
-  const Eigen::Matrix2d r = sp2 * Eigen::Matrix2d::Identity();
-  const UpdateOutcome o = detail::kalmanUpdate<kN, 2>(x_, p_, nu, h, r, gate2_, kEpsi, pos_stats_,
-                                                      pos_rejections_, last_nis_);
-  if (o == UpdateOutcome::kRejected && pos_rejections_ >= s_.max_consecutive_rejections) {
-    // The sensor has disagreed for too long: trust it again (position from the fix, its
-    // correlations with the other states dropped).
-    x_[kEx] = x_m;
-    x_[kEy] = y_m;
-    for (int i : {kEx, kEy}) {
-      p_.row(i).setZero();
-      p_.col(i).setZero();
-      p_(i, i) = sp2;
-    }
-    pos_rejections_ = 0;
-    ++pos_stats_.resets;
-    return UpdateOutcome::kReset;
-  }
-  return o;
+  return detail::positionUpdate<kEx, kEy, kEpsi>(
+      x_, p_, x_m, y_m, s_.gnss_position_std_m,
+      {gate2_, s_.max_consecutive_rejections, pos_stats_, pos_rejections_, last_nis_});
 }
 
 UpdateOutcome Ekf::updateHeading(double heading_rad) noexcept {
-  if (!std::isfinite(heading_rad) || !(s_.gnss_heading_std_rad > 0.0)) {
-    ++head_stats_.skipped_nonfinite;
-    return UpdateOutcome::kSkippedNonFinite;
-  }
-  Eigen::Matrix<double, 1, 1> nu;
-  nu[0] = wrapAngle(heading_rad - x_[kEpsi]);
-  Eigen::Matrix<double, 1, kN> h = Eigen::Matrix<double, 1, kN>::Zero();
-  h(0, kEpsi) = 1.0;
-  Eigen::Matrix<double, 1, 1> r;
-  r(0, 0) = s_.gnss_heading_std_rad * s_.gnss_heading_std_rad;
-  const UpdateOutcome o = detail::kalmanUpdate<kN, 1>(x_, p_, nu, h, r, gate1_, kEpsi, head_stats_,
-                                                      head_rejections_, last_nis_);
-  if (o == UpdateOutcome::kRejected && head_rejections_ >= s_.max_consecutive_rejections) {
-    x_[kEpsi] = wrapAngle(heading_rad);
-    p_.row(kEpsi).setZero();
-    p_.col(kEpsi).setZero();
-    p_(kEpsi, kEpsi) = r(0, 0);
-    head_rejections_ = 0;
-    ++head_stats_.resets;
-    return UpdateOutcome::kReset;
-  }
-  return o;
+  return detail::headingUpdate<kEpsi>(
+      x_, p_, heading_rad, s_.gnss_heading_std_rad,
+      {gate1_, s_.max_consecutive_rejections, head_stats_, head_rejections_, last_nis_});
 }
 
 State Ekf::vehicleState() const noexcept {
