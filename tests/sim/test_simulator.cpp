@@ -626,20 +626,33 @@ TEST(ClosedLoopBicycle, NoiseOfTenCentimetresStaysOnTheLane) {
   EXPECT_EQ(r.metrics.qp_failures, 0);
 }
 
-TEST(ClosedLoopBicycle, TheEkfGivesTheControllerABetterStateThanTheRawPositions) {
-  // The same seed, sigma = 0.5 m: the raw positions are off by sigma sqrt(2) = 0.71 m RMS; the
-  // EKF, which fuses them with odometry and a biased gyro, must be closer to the truth, and the
-  // truck closer to its lane.
+// The loop of the estimator comparisons: 30 s on a straight road at 10 m/s with GNSS noise
+// sigma = 0.5 m and seed 3, run with the estimator `first`, then with `second` on the same
+// reference, seed and sensors.
+struct EstimatorRuns {
+  RunResult first, second;
+};
+EstimatorRuns runWithEstimators(const std::string& name, EstimatorKind first,
+                                EstimatorKind second) {
   RunSpec spec = bicycleSpec(30.0);
-  spec.name = "noise_ekf";
+  spec.name = name;
   spec.position_noise_std_m = 0.5;
   spec.seed = 3;
   const auto ref =
       makeReference(straightRoad(400.0), reference::SpeedProfile::constant(10.0), spec);
-  spec.estimator = EstimatorKind::kNone;
-  const RunResult raw = runLoop(ref, spec);
-  spec.estimator = EstimatorKind::kEkf;
-  const RunResult ekf = runLoop(ref, spec);
+  EstimatorRuns runs;
+  spec.estimator = first;
+  runs.first = runLoop(ref, spec);
+  spec.estimator = second;
+  runs.second = runLoop(ref, spec);
+  return runs;
+}
+
+TEST(ClosedLoopBicycle, TheEkfGivesTheControllerABetterStateThanTheRawPositions) {
+  // The same seed, sigma = 0.5 m: the raw positions are off by sigma sqrt(2) = 0.71 m RMS; the
+  // EKF, which fuses them with odometry and a biased gyro, must be closer to the truth, and the
+  // truck closer to its lane.
+  const auto [raw, ekf] = runWithEstimators("noise_ekf", EstimatorKind::kNone, EstimatorKind::kEkf);
   const auto& er = raw.metrics.estimation;
   const auto& ee = ekf.metrics.estimation;
   // Raw: the noise itself (the RMS of 600 samples of a 2-D Gaussian is sigma sqrt(2) within a
@@ -660,16 +673,8 @@ TEST(ClosedLoopBicycle, TheDynamicEkfIsNearerTheTruthThanTheKinematicOne) {
   // On the bicycle plant the dynamic EKF's process model is the plant's own: its heading (no
   // kinematic slip error) and yaw rate (a filtered state, not the decimated gyro) must be
   // nearer the truth than the kinematic EKF's, on the same seed and sensors.
-  RunSpec spec = bicycleSpec(30.0);
-  spec.name = "noise_ekf_dynamic";
-  spec.position_noise_std_m = 0.5;
-  spec.seed = 3;
-  const auto ref =
-      makeReference(straightRoad(400.0), reference::SpeedProfile::constant(10.0), spec);
-  spec.estimator = EstimatorKind::kEkf;
-  const RunResult kin = runLoop(ref, spec);
-  spec.estimator = EstimatorKind::kEkfDynamic;
-  const RunResult dyn = runLoop(ref, spec);
+  const auto [kin, dyn] =
+      runWithEstimators("noise_ekf_dynamic", EstimatorKind::kEkf, EstimatorKind::kEkfDynamic);
   const auto& ek = kin.metrics.estimation;
   const auto& ed = dyn.metrics.estimation;
   EXPECT_LT(ed.heading_rms_rad, ek.heading_rms_rad);
@@ -743,6 +748,20 @@ RunSpec determinismSpec(std::uint64_t seed, double noise) {
   return spec;
 }
 
+// Two runs of the determinism lane change (300 m lead-out at 10 m/s), with spec a and spec b
+// on the reference built from a.
+struct RunPair {
+  RunResult a, b;
+};
+RunPair runDeterminismPair(const RunSpec& a, const RunSpec& b) {
+  const auto ref = makeReference(reference::makeLaneChange(laneChange(300.0)),
+                                 reference::SpeedProfile::constant(10.0), a);
+  RunPair p;
+  p.a = run(truck(), ref, a);
+  p.b = run(truck(), ref, b);
+  return p;
+}
+
 void expectSameRow(const TraceRow& a, const TraceRow& b, std::size_t i) {
   SCOPED_TRACE("row " + std::to_string(i));
   EXPECT_TRUE(sameBits(a.t_s, b.t_s));
@@ -777,10 +796,7 @@ void expectSameErrors(const ErrorMetrics& a, const ErrorMetrics& b) {
 
 TEST(Determinism, SameSpecAndSeedGiveIdenticalRuns) {
   const RunSpec spec = determinismSpec(7, 0.1);
-  const auto ref = makeReference(reference::makeLaneChange(laneChange(300.0)),
-                                 reference::SpeedProfile::constant(10.0), spec);
-  const RunResult a = run(truck(), ref, spec);
-  const RunResult b = run(truck(), ref, spec);
+  const auto [a, b] = runDeterminismPair(spec, spec);
   ASSERT_EQ(a.trace.size(), b.trace.size());
   for (std::size_t i = 0; i < a.trace.size(); ++i) expectSameRow(a.trace[i], b.trace[i], i);
   const RunMetrics &ma = a.metrics, &mb = b.metrics;
@@ -800,11 +816,7 @@ TEST(Determinism, SameSpecAndSeedGiveIdenticalRuns) {
 }
 
 TEST(Determinism, DifferentSeedsGiveDifferentNoise) {
-  const RunSpec s1 = determinismSpec(1, 0.1), s2 = determinismSpec(2, 0.1);
-  const auto ref = makeReference(reference::makeLaneChange(laneChange(300.0)),
-                                 reference::SpeedProfile::constant(10.0), s1);
-  const RunResult a = run(truck(), ref, s1);
-  const RunResult b = run(truck(), ref, s2);
+  const auto [a, b] = runDeterminismPair(determinismSpec(1, 0.1), determinismSpec(2, 0.1));
   ASSERT_EQ(a.trace.size(), b.trace.size());
   // The first command already sees different noisy positions; the true start is the same.
   EXPECT_TRUE(sameBits(a.trace.front().z[kX], b.trace.front().z[kX]));
@@ -818,11 +830,7 @@ TEST(Determinism, DifferentSeedsGiveDifferentNoise) {
 }
 
 TEST(Determinism, WithoutNoiseTheSeedDoesNotMatter) {
-  const RunSpec s1 = determinismSpec(1, 0.0), s2 = determinismSpec(99, 0.0);
-  const auto ref = makeReference(reference::makeLaneChange(laneChange(300.0)),
-                                 reference::SpeedProfile::constant(10.0), s1);
-  const RunResult a = run(truck(), ref, s1);
-  const RunResult b = run(truck(), ref, s2);
+  const auto [a, b] = runDeterminismPair(determinismSpec(1, 0.0), determinismSpec(99, 0.0));
   ASSERT_EQ(a.trace.size(), b.trace.size());
   for (std::size_t i = 0; i < a.trace.size(); ++i) expectSameRow(a.trace[i], b.trace[i], i);
 }
