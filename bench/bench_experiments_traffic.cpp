@@ -6,10 +6,10 @@
 // every iteration (median, p99) and the mean QP iterations per step.
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <string>
 #include <vector>
 
+#include "step_counters.hpp"
 #include "truckmpc/io/scenario_file.hpp"
 #include "truckmpc/sim/simulator.hpp"
 
@@ -35,12 +35,7 @@ void scenarioSteps(benchmark::State& st, const char* name, bool gap_reference) {
     }
     st.ResumeTiming();
   }
-  std::sort(times.begin(), times.end());
-  if (!times.empty()) {
-    st.counters["median_us"] = times[times.size() / 2];
-    st.counters["p99_us"] =
-        times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
-    st.counters["max_us"] = times.back();
+  if (bench::setStepTimeCounters(st, times)) {
     st.counters["qp_iterations"] = iterations / static_cast<double>(times.size());
   }
 }

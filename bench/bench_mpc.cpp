@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "step_counters.hpp"
 #include "truckmpc/mpc/mpc_controller.hpp"
 #include "truckmpc/vehicle/vehicle_file.hpp"
 
@@ -131,12 +132,7 @@ void runSteps(benchmark::State& st, bool soft_bounds, bool lead_vehicle = false,
     }
     st.ResumeTiming();
   }
-  std::sort(times.begin(), times.end());
-  if (!times.empty()) {
-    st.counters["median_us"] = times[times.size() / 2];
-    st.counters["p99_us"] =
-        times[std::min(times.size() - 1, static_cast<std::size_t>(0.99 * times.size()))];
-    st.counters["max_us"] = times.back();
+  if (bench::setStepTimeCounters(st, times)) {
     st.counters["qp_iterations"] = iterations / steps;
     st.counters["share_distance_binding"] = binding / steps;
     st.counters["share_gap_reference"] = governed / steps;
