@@ -24,6 +24,15 @@ io::ScenarioRun shipped(sim::PlantKind plant) {
       .runs.front();
 }
 
+// A batch of `runs` runs seeded `seed` on `jobs` threads.
+MonteCarloOptions batchOptions(std::uint64_t seed, std::uint64_t runs, int jobs) {
+  MonteCarloOptions o;
+  o.seed = seed;
+  o.runs = runs;
+  o.jobs = jobs;
+  return o;
+}
+
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);
@@ -33,10 +42,7 @@ std::vector<std::string> lines(const std::string& text) {
 
 TEST(MonteCarlo, OutputsDoNotDependOnTheNumberOfThreads) {
   const io::ScenarioRun base = shipped(sim::PlantKind::kBicycle);
-  MonteCarloOptions o;
-  o.seed = 11;
-  o.runs = 6;
-  o.jobs = 1;
+  MonteCarloOptions o = batchOptions(11, 6, 1);
   const auto one = runMonteCarlo(base, o);
   o.jobs = 3;
   const auto three = runMonteCarlo(base, o);
@@ -47,10 +53,7 @@ TEST(MonteCarlo, OutputsDoNotDependOnTheNumberOfThreads) {
 
 TEST(MonteCarlo, ARunAloneGivesItsRowOfTheBatch) {
   const io::ScenarioRun base = shipped(sim::PlantKind::kBicycle);
-  MonteCarloOptions o;
-  o.seed = 5;
-  o.runs = 5;
-  o.jobs = 2;
+  MonteCarloOptions o = batchOptions(5, 5, 2);
   const auto batch = lines(runsCsv(base, runMonteCarlo(base, o)));
   ASSERT_EQ(batch.size(), 6u);
   const auto alone = lines(runsCsv(base, {runMonteCarloRun(base, 5, 3)}));
@@ -65,10 +68,7 @@ TEST(MonteCarlo, ARunAloneGivesItsRowOfTheBatch) {
 
 TEST(MonteCarlo, SummaryAgreesWithTheRows) {
   const io::ScenarioRun base = shipped(sim::PlantKind::kBicycle);
-  MonteCarloOptions o;
-  o.seed = 2;
-  o.runs = 4;
-  o.jobs = 2;
+  MonteCarloOptions o = batchOptions(2, 4, 2);
   const auto rows = runMonteCarlo(base, o);
   const auto j = nlohmann::json::parse(summaryJson(base, o, rows));
   long long violations = 0, fallback = 0, rejected = 0;

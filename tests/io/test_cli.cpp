@@ -122,24 +122,24 @@ TEST(Cli, MissingVariant) {
   EXPECT_EQ(countSummaries(dir / "out"), 0);
 }
 
-TEST(Cli, UnknownPlant) {
+// `truckmpc run` of the short scenario with the bad `options` fails: a non-zero exit code, a
+// message on stderr and no summary written.
+void expectShortRunFails(const std::string& options) {
   TempDir dir;
   const std::string file = dir.write("short.yaml", kShortScenario);
   const Outcome o =
-      runCli(dir, "run " + q(file) + " --plant truck --out " + q(dir / "out") + " --no-plots");
+      runCli(dir, "run " + q(file) + " " + options + " --out " + q(dir / "out") + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_FALSE(o.err.empty());
   EXPECT_EQ(countSummaries(dir / "out"), 0);
 }
 
+TEST(Cli, UnknownPlant) {
+  expectShortRunFails("--plant truck");
+}
+
 TEST(Cli, HorizonZero) {
-  TempDir dir;
-  const std::string file = dir.write("short.yaml", kShortScenario);
-  const Outcome o =
-      runCli(dir, "run " + q(file) + " --horizon 0 --out " + q(dir / "out") + " --no-plots");
-  EXPECT_NE(o.code, 0);
-  EXPECT_FALSE(o.err.empty());
-  EXPECT_EQ(countSummaries(dir / "out"), 0);
+  expectShortRunFails("--horizon 0");
 }
 
 TEST(Cli, NoCommandIsAnError) {
