@@ -86,29 +86,29 @@ TEST(Cli, MissingScenarioFile) {
   EXPECT_EQ(countSummaries(out), 0);
 }
 
-TEST(Cli, BadScenarioField) {
+// `truckmpc run` of the short scenario with the line `from` replaced by `to` fails: a non-zero
+// exit code, one line on stderr that names `field`, and no summary written.
+void expectBadShortScenario(const std::string& from, const std::string& to,
+                            const std::string& field) {
   TempDir dir;
   std::string text = kShortScenario;
-  text.replace(text.find("duration_s: 0.5"), 15, "duration_s: ten");
+  text.replace(text.find(from), from.size(), to);
   const std::string file = dir.write("bad.yaml", text);
   const std::string out = dir / "out";
   const Outcome o = runCli(dir, "run " + q(file) + " --out " + q(out) + " --no-plots");
   EXPECT_NE(o.code, 0);
   EXPECT_EQ(o.errLines(), 1) << o.err;
-  EXPECT_NE(o.err.find("duration_s"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find(field), std::string::npos) << o.err;
   EXPECT_EQ(countSummaries(out), 0);
 }
 
+TEST(Cli, BadScenarioField) {
+  expectBadShortScenario("duration_s: 0.5", "duration_s: ten", "duration_s");
+}
+
 TEST(Cli, UnknownNestedKey) {
-  TempDir dir;
-  std::string text = kShortScenario;
-  text.replace(text.find("  length_m: 100"), 15, "  lenght_m: 100");
-  const std::string file = dir.write("bad.yaml", text);
-  const Outcome o = runCli(dir, "run " + q(file) + " --out " + q(dir / "out") + " --no-plots");
-  EXPECT_NE(o.code, 0);
-  EXPECT_EQ(o.errLines(), 1) << o.err;
-  EXPECT_NE(o.err.find("road.l"), std::string::npos)
-      << o.err;  // road.length_m missing or road.lenght_m unknown
+  // road.length_m missing or road.lenght_m unknown
+  expectBadShortScenario("  length_m: 100", "  lenght_m: 100", "road.l");
 }
 
 TEST(Cli, MissingVariant) {
