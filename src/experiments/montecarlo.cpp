@@ -35,26 +35,6 @@ int violationsNotCutIn(const std::vector<sim::TraceRow>& trace, const CutInEvent
   return n;
 }
 
-int brakeColumnSets(const io::TrafficRandomization& r) {
-  return r.brake.count.hi;
-}
-
-// The cells of one runs.csv line under construction, with their column names.
-class Cells {
- public:
-  Cells& num(const std::string& column, double v) { return add(column, true, false, v); }
-  Cells& integer(const std::string& column, double v) { return add(column, true, true, v); }
-  Cells& empty(const std::string& column) { return add(column, false, false, NAN); }
-  std::vector<RunsCsvCell> done() { return std::move(cells_); }
-
- private:
-  Cells& add(const std::string& column, bool present, bool is_integer, double v) {
-    cells_.push_back({column, present, is_integer, v});
-    return *this;
-  }
-  std::vector<RunsCsvCell> cells_;
-};
-
 // A cell as runs.csv writes it: numbers with 9 significant digits, "nan" for a non-finite
 // metric, nothing for a parameter the run does not have, integers in full.
 std::string cellText(const RunsCsvCell& c) {
@@ -205,54 +185,6 @@ io::ScenarioRun loadMonteCarloBase(const std::string& path, const std::string& p
                                 "from it; docs/scenarios.md)");
   }
   return std::move(file.runs.front());
-}
-
-std::vector<RunsCsvCell> runsCsvCells(const io::ScenarioRun& base, const MonteCarloRow& row) {
-  const io::TrafficRandomization& r = *base.randomize;
-  const TrafficDraw& d = row.draw;
-  const sim::RunMetrics& m = row.metrics;
-  Cells l;
-  l.integer("rejected_unavoidable", d.rejected_unavoidable);
-  l.integer("rejected_inconsistent", d.rejected_inconsistent);
-  l.num("lead_gap_m", d.lead_gap_m).num("lead_speed_mps", d.lead_speed_mps);
-  l.integer("brakes", static_cast<double>(d.brakes.size()));
-  for (int k = 0; k < brakeColumnSets(r); ++k) {
-    const std::string b = "brake" + std::to_string(k + 1) + "_";
-    const bool has = k < static_cast<int>(d.brakes.size());
-    const BrakeEvent e = has ? d.brakes[k] : BrakeEvent{};
-    auto cell = [&](const char* name, double v) { has ? l.num(b + name, v) : l.empty(b + name); };
-    cell("drawn_t_s", e.drawn_t_s);
-    cell("t_s", e.t_s);
-    cell("decel_mps2", e.decel_mps2);
-    cell("from_speed_mps", e.from_speed_mps);
-    cell("to_speed_mps", e.to_speed_mps);
-    if (r.brake.resume) {
-      cell("resume_t_s", e.resume_t_s);
-      cell("resume_accel_mps2", e.resume_accel_mps2);
-    }
-  }
-  const CutInEvent& c = d.cut_in;
-  l.integer("cut_in", c.present ? 1 : 0);
-  auto cut = [&](const char* name, double v) { c.present ? l.num(name, v) : l.empty(name); };
-  cut("cut_in_t_s", c.t_s);
-  cut("cut_in_duration_s", c.duration_s);
-  cut("cut_in_enter_t_s", c.enter_t_s);
-  cut("cut_in_gap_m", c.gap_m);
-  cut("cut_in_relative_speed_mps", c.relative_speed_mps);
-  cut("cut_in_speed_mps", c.speed_mps);
-  l.integer("collisions", m.collisions).num("first_collision_s", m.first_collision_s);
-  l.num("min_time_to_collision_s", m.min_time_to_collision_s);
-  l.num("min_bumper_gap_m", m.min_bumper_gap_m).num("min_gap_m", m.min_gap_m);
-  l.num("min_gap_margin_m", m.min_gap_margin_m);
-  l.integer("safe_distance_violations", m.safe_distance_violations);
-  l.integer("violations_not_cut_in", row.violations_not_cut_in);
-  l.num("emergency_braking_s", m.emergency_braking_s).num("min_speed_mps", m.min_speed_mps);
-  l.integer("qp_failures", m.qp_failures).integer("fallback_steps", m.fallback_steps);
-  l.integer("ended_in_fallback", row.ended_in_fallback ? 1 : 0);
-  l.integer("control_steps", m.control_steps);
-  l.num("max_abs_long_accel_mps2", m.max_abs_long_accel_mps2);
-  l.num("max_jerk_mps3", m.max_jerk_mps3).num("lateral_error_max_m", m.all.lateral_max_m);
-  return l.done();
 }
 
 std::string runsCsv(const io::ScenarioRun& base, const std::vector<MonteCarloRow>& rows) {

@@ -10,6 +10,117 @@
 
 namespace truckmpc::experiments {
 
+namespace {
+
+int brakeColumnSets(const io::TrafficRandomization& r) {
+  return r.brake.count.hi;
+}
+
+// The columns of runs.csv after index and run_seed, in the file's order: one list for the
+// writer (runsCsvCells) and the reader (monteCarloRowFromRecord) of a row. Row is MonteCarloRow
+// or const MonteCarloRow; the visitor v is told each column's name and the row's value in it as
+// number(), count() (an integer) or flag() (0 or 1).
+
+// The drawn traffic before the brake columns.
+template <class Row, class Visitor>
+void leadColumns(Row& row, Visitor& v) {
+  v.count("rejected_unavoidable", row.draw.rejected_unavoidable);
+  v.count("rejected_inconsistent", row.draw.rejected_inconsistent);
+  v.number("lead_gap_m", row.draw.lead_gap_m);
+  v.number("lead_speed_mps", row.draw.lead_speed_mps);
+}
+
+// One brake event's columns after their prefix "brake<k>_": f(name, value).
+template <class Event, class F>
+void brakeColumns(Event& e, bool resume, F&& f) {
+  f("drawn_t_s", e.drawn_t_s);
+  f("t_s", e.t_s);
+  f("decel_mps2", e.decel_mps2);
+  f("from_speed_mps", e.from_speed_mps);
+  f("to_speed_mps", e.to_speed_mps);
+  if (resume) {
+    f("resume_t_s", e.resume_t_s);
+    f("resume_accel_mps2", e.resume_accel_mps2);
+  }
+}
+
+// The cut-in's columns after its flag: f(name, value).
+template <class Event, class F>
+void cutInColumns(Event& c, F&& f) {
+  f("cut_in_t_s", c.t_s);
+  f("cut_in_duration_s", c.duration_s);
+  f("cut_in_enter_t_s", c.enter_t_s);
+  f("cut_in_gap_m", c.gap_m);
+  f("cut_in_relative_speed_mps", c.relative_speed_mps);
+  f("cut_in_speed_mps", c.speed_mps);
+}
+
+// The metrics, after the cut-in.
+template <class Row, class Visitor>
+void metricColumns(Row& row, Visitor& v) {
+  auto& m = row.metrics;
+  v.count("collisions", m.collisions);
+  v.number("first_collision_s", m.first_collision_s);
+  v.number("min_time_to_collision_s", m.min_time_to_collision_s);
+  v.number("min_bumper_gap_m", m.min_bumper_gap_m);
+  v.number("min_gap_m", m.min_gap_m);
+  v.number("min_gap_margin_m", m.min_gap_margin_m);
+  v.count("safe_distance_violations", m.safe_distance_violations);
+  v.count("violations_not_cut_in", row.violations_not_cut_in);
+  v.number("emergency_braking_s", m.emergency_braking_s);
+  v.number("min_speed_mps", m.min_speed_mps);
+  v.count("qp_failures", m.qp_failures);
+  v.count("fallback_steps", m.fallback_steps);
+  v.flag("ended_in_fallback", row.ended_in_fallback);
+  v.count("control_steps", m.control_steps);
+  v.number("max_abs_long_accel_mps2", m.max_abs_long_accel_mps2);
+  v.number("max_jerk_mps3", m.max_jerk_mps3);
+  v.number("lateral_error_max_m", m.all.lateral_max_m);
+}
+
+// The cells of one runs.csv line under construction, with their column names.
+class Cells {
+ public:
+  Cells& num(const std::string& column, double v) { return add(column, true, false, v); }
+  Cells& integer(const std::string& column, double v) { return add(column, true, true, v); }
+  Cells& empty(const std::string& column) { return add(column, false, false, NAN); }
+  std::vector<RunsCsvCell> done() { return std::move(cells_); }
+
+  // The visitor of the column lists.
+  void number(const char* column, double v) { num(column, v); }
+  void count(const char* column, int v) { integer(column, v); }
+  void flag(const char* column, bool v) { integer(column, v ? 1 : 0); }
+
+ private:
+  Cells& add(const std::string& column, bool present, bool is_integer, double v) {
+    cells_.push_back({column, present, is_integer, v});
+    return *this;
+  }
+  std::vector<RunsCsvCell> cells_;
+};
+
+}  // namespace
+
+std::vector<RunsCsvCell> runsCsvCells(const io::ScenarioRun& base, const MonteCarloRow& row) {
+  const io::TrafficRandomization& r = *base.randomize;
+  const TrafficDraw& d = row.draw;
+  Cells l;
+  leadColumns(row, l);
+  l.integer("brakes", static_cast<double>(d.brakes.size()));
+  for (int k = 0; k < brakeColumnSets(r); ++k) {
+    const std::string b = "brake" + std::to_string(k + 1) + "_";
+    const bool has = k < static_cast<int>(d.brakes.size());
+    const BrakeEvent e = has ? d.brakes[k] : BrakeEvent{};
+    brakeColumns(e, r.brake.resume,
+                 [&](const char* name, double v) { has ? l.num(b + name, v) : l.empty(b + name); });
+  }
+  const CutInEvent& c = d.cut_in;
+  l.integer("cut_in", c.present ? 1 : 0);
+  cutInColumns(c, [&](const char* name, double v) { c.present ? l.num(name, v) : l.empty(name); });
+  metricColumns(row, l);
+  return l.done();
+}
+
 std::string monteCarloBatch(const io::ScenarioRun& base, std::uint64_t seed) {
   return "montecarlo:" + base.scenario + "/" + sim::toString(base.spec.plant) +
          "/seed=" + std::to_string(seed);
@@ -78,14 +189,21 @@ MonteCarloRow monteCarloRowFromRecord(const io::ScenarioRun& base, std::uint64_t
     return v.is_null() ? NAN : v.get<double>();
   };
   auto count = [&](const std::string& k) { return static_cast<int>(num(k)); };
+  // The visitor of the column lists: each value from the record's field of the column's name.
+  using Num = decltype(num);
+  using Count = decltype(count);
+  struct Reader {
+    Num& num_of;
+    Count& count_of;
+    void number(const char* k, double& v) { v = num_of(k); }
+    void count(const char* k, int& v) { v = count_of(k); }
+    void flag(const char* k, bool& v) { v = count_of(k) == 1; }
+  } reader{num, count};
   MonteCarloRow row;
   row.index = static_cast<std::uint64_t>(record.run_index);
   row.run_seed = runSeed(seed, row.index);
   TrafficDraw& d = row.draw;
-  d.rejected_unavoidable = count("rejected_unavoidable");
-  d.rejected_inconsistent = count("rejected_inconsistent");
-  d.lead_gap_m = num("lead_gap_m");
-  d.lead_speed_mps = num("lead_speed_mps");
+  leadColumns(row, reader);
   const int brakes = count("brakes");
   if (brakes < 0 || brakes > base.randomize->brake.count.hi) {
     throw std::invalid_argument(what + ": field 'brakes' is out of range");
@@ -93,45 +211,14 @@ MonteCarloRow monteCarloRowFromRecord(const io::ScenarioRun& base, std::uint64_t
   for (int k = 1; k <= brakes; ++k) {
     const std::string b = "brake" + std::to_string(k) + "_";
     BrakeEvent e;
-    e.drawn_t_s = num(b + "drawn_t_s");
-    e.t_s = num(b + "t_s");
-    e.decel_mps2 = num(b + "decel_mps2");
-    e.from_speed_mps = num(b + "from_speed_mps");
-    e.to_speed_mps = num(b + "to_speed_mps");
-    if (base.randomize->brake.resume) {
-      e.resume_t_s = num(b + "resume_t_s");
-      e.resume_accel_mps2 = num(b + "resume_accel_mps2");
-    }
+    brakeColumns(e, base.randomize->brake.resume,
+                 [&](const char* name, double& v) { v = num(b + name); });
     d.brakes.push_back(e);
   }
   CutInEvent& c = d.cut_in;
   c.present = count("cut_in") == 1;
-  if (c.present) {
-    c.t_s = num("cut_in_t_s");
-    c.duration_s = num("cut_in_duration_s");
-    c.enter_t_s = num("cut_in_enter_t_s");
-    c.gap_m = num("cut_in_gap_m");
-    c.relative_speed_mps = num("cut_in_relative_speed_mps");
-    c.speed_mps = num("cut_in_speed_mps");
-  }
-  sim::RunMetrics& m = row.metrics;
-  m.collisions = count("collisions");
-  m.first_collision_s = num("first_collision_s");
-  m.min_time_to_collision_s = num("min_time_to_collision_s");
-  m.min_bumper_gap_m = num("min_bumper_gap_m");
-  m.min_gap_m = num("min_gap_m");
-  m.min_gap_margin_m = num("min_gap_margin_m");
-  m.safe_distance_violations = count("safe_distance_violations");
-  row.violations_not_cut_in = count("violations_not_cut_in");
-  m.emergency_braking_s = num("emergency_braking_s");
-  m.min_speed_mps = num("min_speed_mps");
-  m.qp_failures = count("qp_failures");
-  m.fallback_steps = count("fallback_steps");
-  row.ended_in_fallback = count("ended_in_fallback") == 1;
-  m.control_steps = count("control_steps");
-  m.max_abs_long_accel_mps2 = num("max_abs_long_accel_mps2");
-  m.max_jerk_mps3 = num("max_jerk_mps3");
-  m.all.lateral_max_m = num("lateral_error_max_m");
+  if (c.present) cutInColumns(c, [&](const char* name, double& v) { v = num(name); });
+  metricColumns(row, reader);
   // What the outputs read of the row is what the record holds: the row written back gives the
   // same record, or the record is not one of this truckmpc (or of this scenario).
   if (monteCarloRecord(base, record.scenario_file, record.scenario_sha256, seed, row)
