@@ -15,6 +15,7 @@
 
 #include <Eigen/Dense>
 
+#include "sim/detail/kalman_update.hpp"
 #include "support/alloc_counter.hpp"
 #include "truckmpc/sim/estimator.hpp"
 #include "truckmpc/vehicle/bicycle_model.hpp"
@@ -299,6 +300,37 @@ TEST(Ekf, AnOutlierIsRejectedAndAPersistentJumpReinitialises) {
   EXPECT_EQ(ekf.positionStats().resets, 1);
   // Near the estimate again: accepted.
   EXPECT_EQ(ekf.updatePosition(51.1, 0.05), UpdateOutcome::kAccepted);
+}
+
+// A covariance that is no longer positive definite makes the innovation covariance fail its
+// Cholesky factorisation. That is a rejection like a gated one and counts towards the reset,
+// the only way out: after max_rejections such updates the filter resets, and the next update is
+// accepted. (The failed factorisation used to leave the run of rejections at 0, so the filter
+// rejected every update for the rest of the run.)
+TEST(KalmanUpdate, AFailedFactorisationCountsTowardsTheReset) {
+  Eigen::Vector2d x(1.0, 2.0);
+  Eigen::Matrix2d p = Eigen::Vector2d(-10.0, 1.0).asDiagonal();  // broken: S = -10 + 0.01
+  const Eigen::Matrix<double, 1, 1> nu(0.5), r(0.01);
+  Eigen::Matrix<double, 1, 2> h;
+  h << 1.0, 0.0;
+  InnovationStats stats;
+  int in_a_row = 0;
+  double last_nis = 0.0;
+  const detail::SensorChannel c{9.0, 3, stats, in_a_row, last_nis};
+  int resets = 0;
+  auto reset = [&] {
+    x[0] += nu[0];
+    p = Eigen::Matrix2d::Identity();
+    ++resets;
+  };
+  auto update = [&] { return detail::gatedUpdate<2, 1>(x, p, nu, h, r, 1, c, reset); };
+  EXPECT_EQ(update(), UpdateOutcome::kRejected);
+  EXPECT_EQ(update(), UpdateOutcome::kRejected);
+  EXPECT_EQ(update(), UpdateOutcome::kReset);
+  EXPECT_EQ(resets, 1);
+  EXPECT_EQ(stats.resets, 1);
+  EXPECT_EQ(stats.rejected, 3);
+  EXPECT_EQ(update(), UpdateOutcome::kAccepted);
 }
 
 TEST(EkfSettings, RejectsBadValuesNamingTheField) {

@@ -33,8 +33,9 @@ inline double chiSquare2Quantile(double p) {
 
 /// One gated update of the mean x and covariance p with the innovation nu = z - h(x), its
 /// Jacobian h and noise covariance r. The state component psi_index (a heading) is wrapped to
-/// (-pi, pi] after the update. Counts the outcome in stats and consecutive_rejections; the NIS
-/// of an update that passes the Cholesky factorisation goes into last_nis.
+/// (-pi, pi] after the update. Counts the outcome in stats and consecutive_rejections (a failed
+/// Cholesky factorisation of the innovation covariance too); the NIS of an update that passes the
+/// factorisation goes into last_nis.
 template <int N, int M>
 UpdateOutcome kalmanUpdate(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& p,
                            const Eigen::Matrix<double, M, 1>& nu,
@@ -45,8 +46,9 @@ UpdateOutcome kalmanUpdate(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double,
   using Matrix = Eigen::Matrix<double, N, N>;
   const Eigen::Matrix<double, M, M> s = h * p * h.transpose() + r;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(s);
-  if (llt.info() != Eigen::Success) {
+  if (llt.info() != Eigen::Success) {  // a covariance no longer positive: only a reset helps
     ++stats.rejected;
+    ++consecutive_rejections;
     return UpdateOutcome::kRejected;
   }
   const double nis = nu.dot(llt.solve(nu));
