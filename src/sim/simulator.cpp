@@ -639,6 +639,7 @@ RunResult run(const vehicle::VehicleParams& params, const reference::Trajectory&
     in.z0 = z_meas;
     in.u_prev = u_prev;
     in.vehicles = others;
+    in.lateral_velocity_estimated = !use_ekf;  // the kinematic EKF's v_y is l_r r
     const auto& r = controller.step(in);
     if (nveh > 0 && (r.distance_constraint_binding || r.fallback ||
                      (r.distance_constraint_active &&

@@ -92,14 +92,12 @@ TEST(ShippedClosedLoopFourWheel, TurnWithinGcdcAccuracyAndEndsHeadingNorth) {
   EXPECT_NEAR(r.result.trace.back().z[kPsi], std::numbers::pi / 2.0, 0.05);
 }
 
-// The run that sets the suite's missed a_y target ("lateral acceleration <= 2 m/s² in every run
-// without noise"). Known miss: at t ~ 10.2 s, behind the slowing vehicle in the target lane, the
-// controller steps the acceleration command to its 1 m/s^2 limit and the steering swings from
-// -0.03 to -0.06 to +0.02 rad within 0.4 s; |a_y| reaches about 3 m/s^2 at a plant step (6 m/s^2
-// before the a_y rows held the steering step's jump), the truck's own v_y_dot at the reversal,
-// which the steady a_y row at 10 m/s does not see (docs/controller.md). What holds is checked;
-// the comfort limit is reported as a skip, so that every ctest run lists it until the controller
-// meets it (the test then passes on its own).
+// The run that set the suite's missed a_y target ("lateral acceleration <= 2 m/s² in every run
+// without noise"): at t ~ 10.2 s, behind the slowing vehicle in the target lane, the controller
+// steps the acceleration command to its 1 m/s^2 limit and the steering swings; |a_y| reached
+// 6 m/s^2 at a plant step with the steady a_y row, 3 m/s^2 once the rows held the steering step's
+// jump, 1.8 m/s^2 with the complete a_y at 10 m/s (docs/controller.md). Should it come back, the
+// comfort limit is reported as a skip, so that every ctest run lists it.
 TEST(ShippedClosedLoopFourWheel, LaneChangeIntoTrafficKeepsTheSafeDistanceAndTheComfortLimit) {
   const FourWheelRun r = runShipped("lane_change_into_traffic");
   const sim::RunMetrics& m = r.result.metrics;

@@ -248,18 +248,24 @@ TEST(MpcController, FirstSteeringStepStaysWithinTheLateralAccelBudget) {
   model.jacobians(ref.z[0], Input::Zero(), A, B);
   const double p = 1.0 - std::exp(-10.0 * kDt / params.tyre.relaxation_length_m);
   const double jump_per_rad = p * B(kVy, kSteer);
-  MpcSettings s;
-  MpcController with_step(params, s);
-  const auto& r = with_step.step(window(ref, 0, s.horizon, z0, Input::Zero()));
-  ASSERT_EQ(r.status, MpcStatus::kOptimal);
-  EXPECT_LT(r.u[kSteer], -0.005);  // it steers back towards the path
-  EXPECT_LE(jump_per_rad * std::abs(r.u[kSteer]), s.lateral_accel_max_mps2 + 1e-6);
-  // The contrast: the earlier design's first step is the rate limit's.
-  s.lateral_accel_steering_step = false;
-  MpcController steady_only(params, s);
-  const auto& r0 = steady_only.step(window(ref, 0, s.horizon, z0, Input::Zero()));
-  ASSERT_EQ(r0.status, MpcStatus::kOptimal);
-  EXPECT_NEAR(r0.u[kSteer], -s.steer_rate_max_rad_s * s.dt_s, 1e-6);
+  auto first_steer = [&](const MpcSettings& s) {
+    MpcController mpc(params, s);
+    const auto& r = mpc.step(window(ref, 0, s.horizon, z0, Input::Zero()));
+    EXPECT_EQ(r.status, MpcStatus::kOptimal);
+    return r.u[kSteer];
+  };
+  MpcSettings s;           // the defaults: the complete a_y at 10 m/s
+  MpcSettings steady = s;  // the steady row at 10 m/s (the blend of 10-14 m/s)
+  steady.lateral_accel_transient_from_mps = 10.0;
+  steady.lateral_accel_transient_full_mps = 14.0;
+  for (const MpcSettings& c : {s, steady}) {
+    const double d = first_steer(c);
+    EXPECT_LT(d, -0.005);  // it steers back towards the path
+    EXPECT_LE(jump_per_rad * std::abs(d), s.lateral_accel_max_mps2 + 1e-6);
+  }
+  // The contrast: the steady row without the step term leaves the first step to the rate limit.
+  steady.lateral_accel_steering_step = false;
+  EXPECT_NEAR(first_steer(steady), -s.steer_rate_max_rad_s * s.dt_s, 1e-6);
 }
 
 TEST(MpcController, NeverPredictedCloserThanSafeDistanceToSlowerVehicle) {

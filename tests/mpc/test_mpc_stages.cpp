@@ -293,6 +293,33 @@ TEST(MpcStages, SteadyLateralAccelRowsAddTheSteeringStepsJump) {
   expectLateralAccelRows(false);
 }
 
+// Without an estimate of v_y (MpcInput::lateral_velocity_estimated = false, the kinematic EKF's
+// l_r r) the complete a_y row of the first step does not move with z0's v_y, and with z0's yaw
+// rate only through the steady part v_x r; with it the row moves by the model's d a_y / d(v_y, r)
+// = A_{v_y,.} + v_x d(psi_dot)/d(.) times the change.
+TEST(MpcStages, FirstAccelRowIgnoresAGuessedLateralVelocity) {
+  auto bound = [](bool estimated, double dvy, double dr) {
+    Fixture f(6, 8);
+    f.s.lateral_accel_transient = true;
+    f.in.lateral_velocity_estimated = estimated;
+    f.in.z0[kVy] += dvy;
+    f.in.z0[kYawRate] += dr;
+    f.condense();
+    lateralAccelRows(*f.model, f.s, f.in, f.l, f.lin, f.cd, f.plan, f.q);
+    return f.q.u_c(f.l.row_ay);
+  };
+  Fixture f(6, 8);
+  StateMatrix A;
+  InputMatrix B;
+  f.bicycle.jacobians(f.ref.z[0], f.ref.u[0], A, B);
+  const double vx = f.ref.z[0][kVx];
+  EXPECT_NEAR(bound(false, 0.1, 0.0), bound(false, 0.0, 0.0), 1e-12);
+  EXPECT_NEAR(bound(false, 0.0, 0.01) - bound(false, 0.0, 0.0), -vx * 0.01, 1e-9);
+  EXPECT_NEAR(bound(true, 0.1, 0.0) - bound(true, 0.0, 0.0), -A(kVy, kVy) * 0.1, 1e-9);
+  EXPECT_NEAR(bound(true, 0.0, 0.01) - bound(true, 0.0, 0.0), -(A(kVy, kYawRate) + vx) * 0.01,
+              1e-9);
+}
+
 // The gap rows against the gap of the linear prediction to a constant-velocity vehicle in the
 // frame of the reference heading; the first step's rows and the rows of a vehicle behind are
 // free and zero, and they are zeroed when the vehicle leaves.

@@ -89,13 +89,13 @@ struct MpcSettings {
   /// lateral_accel_transient_from_mps, the steady part alone below it [m/s]. Above the prediction
   /// model's critical speed (14.2 m/s for the thesis truck) the steady part is blind to its
   /// side-slip mode: on the bicycle plant at 25 m/s the yaw rate sat at a_y,max / v_x while v_y
-  /// swung to 3 m/s and the 1 m start offset grew to 17 m. At 10 m/s and below the complete a_y
-  /// of a model without tyre relaxation predicts a steering-step spike the plant does not have
-  /// (relaxation time 0.06 s and more, above T_s), and it kept the truck from steering into
-  /// hairpins. Measured choice (docs/controller.md); +inf for both = the steady part at every
-  /// speed, the first design. The thesis' runs at 10 m/s are unchanged (weight 0 at from_mps).
-  double lateral_accel_transient_full_mps = 14.0;
-  double lateral_accel_transient_from_mps = 10.0;
+  /// swung to 3 m/s and the 1 m start offset grew to 17 m; at 10 m/s it is blind to the truck's
+  /// own v_y_dot when a_y reverses (3.3 m/s^2 in a 3.5 m recovery). In hairpins (3-5 m/s) the
+  /// complete a_y of a model without tyre relaxation mispredicts and kept the truck from steering
+  /// in. Measured choice (docs/controller.md); +inf for both = the steady part at every speed,
+  /// the first design (10 and 14 m/s until 2026-12-25, before the step term).
+  double lateral_accel_transient_full_mps = 10.0;
+  double lateral_accel_transient_from_mps = 7.0;
   /// The a_y rows add (p - w) g (delta_i - delta_{i-1}): the jump of v_y_dot that a steering
   /// step under the zero-order hold gives before v_y and the yaw rate move (g = d v_y_dot /
   /// d delta), of which the vehicle reaches the share p within the hold (its actuator and tyre
@@ -223,6 +223,10 @@ struct MpcInput {
   std::span<const Input> u_ref;            ///< u_ref,i, i = 0..H (size H+1; the last is unused)
   Input u_prev = Input::Zero();            ///< input applied at the last step
   std::span<const OtherVehicle> vehicles;  ///< surrounding vehicles
+  /// false when z0's v_y is no estimate of the truck's v_y (the kinematic EKF's l_r r): the a_y
+  /// rows then take v_y_dot of the step being commanded at the previous plan's state instead of
+  /// differentiating it through z0's v_y and yaw rate (docs/controller.md).
+  bool lateral_velocity_estimated = true;
 };
 
 enum class MpcStatus {

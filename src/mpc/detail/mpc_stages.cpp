@@ -222,6 +222,8 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
     const State& zr = in.z_ref[i];
     Eigen::Matrix<double, 1, kNumStates> gz;
     Eigen::Matrix<double, 1, kNumInputs> gu;
+    Eigen::Matrix<double, 1, kNumStates> gz_t;  // the v_y_dot part of gz
+    State plan_minus_ref = State::Zero();
     double a0 = 0.0;
     const double w = transientWeight(s, zr[kVx]);  // on v_y_dot: 0 = the steady part alone
     if (w > 0.0 && prev.fresh()) {
@@ -234,15 +236,18 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
       InputMatrix Bp;
       State fp;
       model.continuous(zp, up, Ap, Bp, fp);
-      gz = w * Ap.row(kVy) + zp[kVx] * Ap.row(kPsi);
+      gz_t = w * Ap.row(kVy);
+      gz = gz_t + zp[kVx] * Ap.row(kPsi);
       gz(kVx) += fp[kPsi];
       gu = w * Bp.row(kVy) + zp[kVx] * Bp.row(kPsi);
       State dz = zr - zp;
       dz[kPsi] = wrapAngle(dz[kPsi]);
+      plan_minus_ref = -dz;
       a0 = w * fp[kVy] + zp[kVx] * fp[kPsi] + gz.dot(dz) + gu.dot(in.u_ref[i] - up);
     } else {
       const double vx = zr[kVx];
-      gz = w * lin[i].A_c.row(kVy) + vx * lin[i].A_c.row(kPsi);
+      gz_t = w * lin[i].A_c.row(kVy);
+      gz = gz_t + vx * lin[i].A_c.row(kPsi);
       gz(kVx) += lin[i].f_c[kPsi];
       gu = w * lin[i].B_c.row(kVy) + vx * lin[i].B_c.row(kPsi);
       a0 = vx * lin[i].f_c[kPsi];
@@ -259,8 +264,13 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
     gu(kSteer) += c_step;
     a0 += c_step * (in.u_ref[i][kSteer] - steer_before);
     auto row_up = q.C.row(r_up);
-    if (i == 0) {
+    if (i == 0 && in.lateral_velocity_estimated) {
       a0 += gz.dot(cd.zt0);
+    } else if (i == 0) {
+      // z0's v_y is a guess (l_r r of a noisy gyro); d v_y_dot / d(v_y, r), about -25 1/s at
+      // 10 m/s, would put its noise into the row of the step being commanded: v_y_dot at the
+      // previous plan's state for now (at the reference on a cold start), the steady part at z0.
+      a0 += (gz - gz_t).dot(cd.zt0) + gz_t.dot(plan_minus_ref);
     } else {
       const int gr = kNumStates * (i - 1);
       row_up.head(kNumInputs * i).noalias() =
