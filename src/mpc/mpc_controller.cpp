@@ -357,7 +357,11 @@ const MpcResult& MpcController::step(const MpcInput& given) noexcept {
   result_.standstill_hold = s.emergency_braking && in.z0[kVx] < s.standstill_speed_mps &&
                             result_.z_pred[s.horizon][kVx] < s.drive_off_speed_mps;
   if (result_.standstill_hold) {
-    result_.u[kAccel] = std::min(result_.u[kAccel], -s.standstill_hold_decel_mps2);
+    // Faded in as the truck comes to rest (full at v_x = 0): stepping to the hold while still
+    // rolling at up to standstill_speed_mps stopped it with a jolt (2.4 m/s^2 at a plant step
+    // after a 0.5 m/s^2 stop).
+    const double rest = std::clamp(1.0 - in.z0[kVx] / s.standstill_speed_mps, 0.0, 1.0);
+    result_.u[kAccel] = std::min(result_.u[kAccel], -rest * s.standstill_hold_decel_mps2);
   }
   std::copy(result_.z_pred.begin(), result_.z_pred.end(), w.plan.z.begin());
   std::copy(result_.u_pred.begin(), result_.u_pred.end(), w.plan.u.begin());

@@ -233,6 +233,30 @@ TEST(MpcSafety, StandstillHoldAndDriveOff) {
 
 // The fallback never accelerates (even from an accelerating command), brakes at least at the
 // comfort deceleration, at most at the emergency one, and never plans a negative speed.
+// The hold fades in as the truck comes to rest: rolling at half standstill_speed_mps towards a
+// stopped vehicle the command is the plan's, or half standstill_hold_decel_mps2 where that brakes
+// harder; at rest the whole hold. (Stepping to the full hold while still rolling stopped the
+// four-wheel truck with a jolt, 2.4 m/s^2 at a plant step after a 0.5 m/s^2 stop.)
+TEST(MpcSafety, StandstillHoldFadesInAsTheTruckComesToRest) {
+  const auto params = vehicle::loadDefaultTruck();
+  MpcSettings s = centreGaps();
+  OtherVehicle lead;
+  lead.x_m = s.min_distance_m + 1.0;
+  for (const double v0 : {0.0, 0.5 * s.standstill_speed_mps}) {
+    MpcController mpc(params, s);
+    const State z = startAt(v0);
+    const Window w(s.horizon, z[kX], 10.0);
+    const auto& r = mpc.step(w.input(z, Input::Zero(), std::span(&lead, 1)));
+    ASSERT_EQ(r.status, MpcStatus::kOptimal);
+    ASSERT_TRUE(r.standstill_hold) << v0;
+    const double hold = (1.0 - v0 / s.standstill_speed_mps) * s.standstill_hold_decel_mps2;
+    EXPECT_NEAR(r.u[kAccel], std::min(r.u_pred[0][kAccel], -hold), 1e-9) << v0;
+    if (v0 > 0.0) {
+      EXPECT_GT(r.u[kAccel], -s.standstill_hold_decel_mps2 + 0.1);
+    }
+  }
+}
+
 TEST(MpcSafety, FallbackNeverAcceleratesNorReverses) {
   const auto params = vehicle::loadDefaultTruck();
   const vehicle::BicycleModel model(params);
