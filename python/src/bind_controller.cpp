@@ -45,7 +45,8 @@ class Controller {
 
   const MpcResult& step(const State& z0, const RowMatrix& z_ref, const RowMatrix& u_ref,
                         const std::optional<Input>& u_prev,
-                        const std::vector<mpc::OtherVehicle>& vehicles) {
+                        const std::vector<mpc::OtherVehicle>& vehicles,
+                        bool lateral_velocity_estimated) {
     const Eigen::Index h1 = controller_.settings().horizon + 1;
     rowsInto(z_ref, h1, "z_ref", z_ref_);
     rowsInto(u_ref, h1, "u_ref", u_ref_);
@@ -56,6 +57,7 @@ class Controller {
     in.u_ref = u_ref_;
     in.u_prev = u_prev ? *u_prev : Input::Zero();
     in.vehicles = vehicles_;
+    in.lateral_velocity_estimated = lateral_velocity_estimated;
     py::gil_scoped_release release;
     return controller_.step(in);
   }
@@ -121,6 +123,7 @@ void bindSettings(py::module_& m) {
       TRUCKMPC_RW(slack_weight_quadratic) TRUCKMPC_RW(lateral_accel_limit)
       TRUCKMPC_RW(lateral_accel_max_mps2) TRUCKMPC_RW(lateral_accel_transient)
       TRUCKMPC_RW(lateral_accel_transient_from_mps) TRUCKMPC_RW(lateral_accel_transient_full_mps)
+      TRUCKMPC_RW(lateral_accel_steering_step)
       TRUCKMPC_RW(min_distance_m) TRUCKMPC_RW(headway_s) TRUCKMPC_RW(standstill_distance_m)
       TRUCKMPC_RW(lateral_clearance_m) TRUCKMPC_RW(gap_between_bumpers)
       TRUCKMPC_RW(distance_margin_m) TRUCKMPC_RW(terminal_closing_time_s)
@@ -208,9 +211,11 @@ void bindController(py::module_& m) {
            py::arg("settings") = MpcSettings())
       .def("step", &Controller::step, py::arg("z0"), py::arg("z_ref"), py::arg("u_ref"),
            py::arg("u_prev") = py::none(), py::arg("vehicles") = std::vector<mpc::OtherVehicle>(),
-           py::return_value_policy::copy,
+           py::arg("lateral_velocity_estimated") = true, py::return_value_policy::copy,
            "One control step: z0 (6,), z_ref (H+1, 6), u_ref (H+1, 2), u_prev (2,) the input "
-           "applied last (default 0), vehicles a list of OtherVehicle. Returns an MpcResult.")
+           "applied last (default 0), vehicles a list of OtherVehicle, "
+           "lateral_velocity_estimated false when z0's v_y is no estimate (MpcInput). Returns an "
+           "MpcResult.")
       .def_property_readonly(
           "result", [](Controller& c) { return c.get().result(); }, "the last step's MpcResult")
       .def(
