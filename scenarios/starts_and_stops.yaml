@@ -37,11 +37,16 @@ variants:
     duration_s: 20
     initial: {heading_error_deg: 30}
     controller: {lateral_accel_transient: true}
-  # The same with the controller's default steady-state a_y limit (v_x psi_dot only): it comes
-  # back sooner and closer, at a lateral acceleration far above 2 m/s^2 (report.md).
+  # The same with the first design's a_y limit (v_x psi_dot only at every speed, without the
+  # steering step's jump): it comes back sooner and closer, at a lateral acceleration far above
+  # 2 m/s^2 (report.md).
   - name: heading_error_30deg_steady_ay_limit
     duration_s: 20
     initial: {heading_error_deg: 30}
+    controller:
+      lateral_accel_transient_from_mps: 1000
+      lateral_accel_transient_full_mps: 1000
+      lateral_accel_steering_step: false
   - name: stop_at_end
     road: {type: straight, length_m: 250}
     duration_s: 35

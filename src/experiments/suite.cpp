@@ -788,7 +788,8 @@ void reportSpeedAndRecovery(std::ostringstream& md, std::vector<Target>& targets
                             const SuiteData& d) {
   md << "\n## Speed, offsets and heading errors (issue 13)\n\n"
      << "`scenarios/speed_and_recovery.yaml`, table 6.4 weights, the controller's defaults "
-        "(steady-state a_y limit, terminal weight diag(Q_f)). Plant truth: max |a_y|, |a_x| at "
+        "(a_y limit: the complete a_y from 10 m/s, the steady part below 7 m/s, both with the "
+        "jump of a steering step; terminal weight diag(Q_f)). Plant truth: max |a_y|, |a_x| at "
         "every plant step; jerk of a_x and the steering command's rate at T_s; recovered = "
         "|lateral error| < 0.1 m for good (— = not by the end). Norisring: the speed limit; the "
         "profile keeps |a_lat| <= 1.6 m/s² in the bends, so the largest errors are in the bends "
@@ -1017,12 +1018,14 @@ void reportStartsAndManoeuvres(std::ostringstream& md, std::vector<Target>& targ
         "lateral-acceleration limit (`lateral_accel_transient: true`, as offset_start's a_y-on "
         "runs): turning 30° back within 2 m/s² needs an arc of radius v²/a_y = 50 m, so the truck "
         "swings several metres out (its Δy max) before it is back for good. "
-        "heading_error_30deg_steady_ay_limit is the same start with the default limit on v_x ψ̇ "
-        "alone, which does not see the side-slip transient: back sooner, far above 2 m/s² (no "
-        "target; shown for comparison). In the stops, max a includes the instant the controller's "
-        "standstill hold (brake at `standstill_hold_decel_mps2` once v_x < "
-        "`standstill_speed_mps`) brings the truck to rest; the reference's own deceleration is "
-        "at most the profile's 0.8 m/s².\n";
+        "heading_error_30deg_steady_ay_limit is the same start with the first design's limit on "
+        "v_x ψ̇ alone at every speed, without the steering step's jump, which sees neither the "
+        "side-slip transient nor the steps: back sooner, far above 2 m/s² (no target; shown for "
+        "comparison). In the stops, max a includes the instant the truck comes to rest: the "
+        "controller's standstill hold (faded in to `standstill_hold_decel_mps2` at rest below "
+        "`standstill_speed_mps`) and the plant's stop-and-hold brake pedal (`hold_brake` below "
+        "`hold_speed_mps`); the reference's own deceleration is at most the profile's 0.8 "
+        "m/s².\n";
 }
 
 // Targets over every run; the timing targets apart (timing.json).
