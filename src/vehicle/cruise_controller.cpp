@@ -1,6 +1,7 @@
 // Copyright 2026 The truckmpc authors. SPDX-License-Identifier: Apache-2.0
 #include "truckmpc/vehicle/cruise_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -53,11 +54,17 @@ Pedals CruiseController::update(double v_ref_mps, double v_mps, double dt_s,
              v_ref_mps <= params_.stop_reference_mps && v_mps < params_.hold_speed_mps;
   if (holding_) {
     integral_ = 0.0;
-    command_ = -params_.hold_brake;
+    // The pedal rises from the last command's brake at hold_brake_rate_per_s (no jolt).
+    double brake = params_.hold_brake;
+    if (params_.hold_brake_rate_per_s > 0.0) {
+      const double last_brake = command_ < 0.0 ? -command_ : 0.0;
+      brake = std::min(brake, last_brake + params_.hold_brake_rate_per_s * dt_s);
+    }
+    command_ = -brake;
     reference_ = v_ref_mps;
     reference_rate_ = 0.0;
     ramp_started_ = false;
-    p.brake = params_.hold_brake;
+    p.brake = brake;
     return p;
   }
   // A stop command never keeps the throttle of the cruising integral (which would leave the

@@ -147,6 +147,8 @@ VehicleParams loadVehicle(const std::string& path) {
     v.cruise.stop_reference_mps = c.number("stop_reference_mps", -kInf, kInf, d.stop_reference_mps);
     v.cruise.hold_speed_mps = c.number("hold_speed_mps", -kInf, kInf, d.hold_speed_mps);
     v.cruise.hold_brake = c.number("hold_brake", -kInf, kInf, d.hold_brake);
+    v.cruise.hold_brake_rate_per_s =
+        c.number("hold_brake_rate_per_s", -kInf, kInf, d.hold_brake_rate_per_s);
     v.cruise.max_accel_mps2 = c.number("max_accel_mps2", -kInf, kInf, d.max_accel_mps2);
     v.cruise.max_decel_mps2 = c.number("max_decel_mps2", -kInf, kInf, d.max_decel_mps2);
     c.finish();

@@ -147,6 +147,7 @@ void VehicleParams::validate() const {
   check("cruise.stop_reference_mps", cruise.stop_reference_mps, 0.0, 5.0);
   check("cruise.hold_speed_mps", cruise.hold_speed_mps, 0.0, 5.0);
   check("cruise.hold_brake", cruise.hold_brake, 0.0, 1.0);
+  check("cruise.hold_brake_rate_per_s", cruise.hold_brake_rate_per_s, 0.0, 1000.0);
   check("cruise.max_accel_mps2", cruise.max_accel_mps2, 0.0, 10.0);
   check("cruise.max_decel_mps2", cruise.max_decel_mps2, 0.0, 10.0);
 }

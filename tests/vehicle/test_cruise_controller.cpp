@@ -151,15 +151,20 @@ TEST(CruiseController, StopCommandBelowTheHoldSpeedHoldsWithTheBrakeAndResetsThe
   const Pedals held = cc.update(0.0, 0.3, kDt);
   EXPECT_TRUE(cc.holding());
   EXPECT_EQ(held.throttle, 0.0);
-  EXPECT_EQ(held.brake, params.hold_brake);
+  // The brake rises from the last command's (a throttle: none) at hold_brake_rate_per_s.
+  const double rate = params.hold_brake_rate_per_s;
+  ASSERT_GT(rate, 0.0);
+  EXPECT_NEAR(held.brake, rate * kDt, 1e-15);
   EXPECT_EQ(cc.integral(), 0.0);
-  // Rolling backwards is held too, and the hold persists at rest.
-  EXPECT_EQ(cc.update(0.0, -0.2, kDt).brake, params.hold_brake);
+  // Rolling backwards is held too, and the hold persists at rest, at hold_brake once the ramp
+  // has reached it (after hold_brake / rate seconds).
+  EXPECT_NEAR(cc.update(0.0, -0.2, kDt).brake, 2.0 * rate * kDt, 1e-15);
   for (int k = 0; k < 100000; ++k) {
     const Pedals q = cc.update(0.0, 0.0, kDt);
     ASSERT_EQ(q.throttle, 0.0);
-    ASSERT_EQ(q.brake, params.hold_brake);
+    ASSERT_NEAR(q.brake, std::min(params.hold_brake, (k + 3) * rate * kDt), 1e-12) << k;
   }
+  EXPECT_EQ(cc.update(0.0, 0.0, kDt).brake, params.hold_brake);
   EXPECT_EQ(cc.integral(), 0.0);
   // Thresholds: a reference above the stop threshold, or a speed at the hold speed, is PI.
   CruiseController a(params), b(params);
@@ -176,6 +181,25 @@ TEST(CruiseController, StopCommandBelowTheHoldSpeedHoldsWithTheBrakeAndResetsThe
   const Pedals go = cc.update(5.0, 0.0, kDt);
   EXPECT_FALSE(cc.holding());
   EXPECT_NEAR(go.throttle, params.kp_per_mps * 5.0 + params.ki_per_m * 5.0 * kDt, 1e-15);
+}
+
+// From a braking command the hold's pedal rises from that brake, not from zero, and with
+// hold_brake_rate_per_s = 0 it steps to hold_brake at once (the first design).
+TEST(CruiseController, HoldBrakeRisesFromTheLastBrakeOrStepsWithRateZero) {
+  CruiseControlParams params = loadDefaultTruck().cruise;
+  CruiseController cc(params);
+  const Pedals braking = cc.update(0.0, 0.6, kDt);  // above the hold speed: the PI brakes
+  ASSERT_FALSE(cc.holding());
+  ASSERT_GT(braking.brake, 0.0);
+  const Pedals held = cc.update(0.0, 0.3, kDt);
+  ASSERT_TRUE(cc.holding());
+  EXPECT_NEAR(held.brake,
+              std::min(params.hold_brake, braking.brake + params.hold_brake_rate_per_s * kDt),
+              1e-15);
+  params.hold_brake_rate_per_s = 0.0;
+  CruiseController step(params);
+  step.update(0.0, 0.6, kDt);
+  EXPECT_EQ(step.update(0.0, 0.3, kDt).brake, params.hold_brake);
 }
 
 TEST(CruiseController, HoldOffWithZeroHoldBrakeIsThePlainPi) {
@@ -491,12 +515,21 @@ TEST_F(CruiseOnPlant, StepFrom5To20EndsInAHighGearFigure26) {
 TEST_F(CruiseOnPlant, StopCommandBringsTheTruckToRestAndHoldsItWithoutCreep) {
   startAt(3.0);
   bool held = false;
+  double held_s = 0.0, last_brake = 0.0;
   for (int k = 0; k < 15000; ++k) {
     plant.step(0.0, 0.0);
     held = held || plant.cruiseController().holding();
     if (held) {
+      // The hold's brake rises at hold_brake_rate_per_s to hold_brake and stays there.
+      const double brake = plant.diagnostics().brake;
       ASSERT_EQ(plant.diagnostics().throttle, 0.0) << "t=" << plant.time();
-      ASSERT_EQ(plant.diagnostics().brake, params.cruise.hold_brake);
+      ASSERT_LE(brake, params.cruise.hold_brake);
+      ASSERT_GE(brake, last_brake - 1e-15);
+      if (held_s > params.cruise.hold_brake / params.cruise.hold_brake_rate_per_s) {
+        ASSERT_EQ(brake, params.cruise.hold_brake) << "t=" << plant.time();
+      }
+      last_brake = brake;
+      held_s += plant.options().dt_s;
     }
   }
   ASSERT_TRUE(held);

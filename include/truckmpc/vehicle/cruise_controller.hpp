@@ -30,7 +30,8 @@ struct Pedals {
 /// only corrects the model error; 0 in the three-argument update().
 ///
 /// Stop and hold: with a stop command v_ref <= stop_reference_mps and the measured speed
-/// v < hold_speed_mps (also when rolling backwards), the pedals are {0, hold_brake}, the
+/// v < hold_speed_mps (also when rolling backwards), the pedals are {0, hold_brake} (the brake
+/// rising to it from the last command's at hold_brake_rate_per_s), the
 /// integral is reset to 0 and the ramp restarts: the truck comes to rest and stays there with no
 /// creep and no integral winding up against the brake. Off with hold_brake = 0 or
 /// hold_speed_mps = 0.

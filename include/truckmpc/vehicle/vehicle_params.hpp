@@ -172,6 +172,13 @@ struct CruiseControlParams {
   /// on grades up to about 20 % (T_B / (m g R) = 16800 / 84023) and stops it from 0.5 m/s
   /// within about 0.25 s on a level road.
   double hold_brake = 0.2;
+  /// The hold's brake pedal rises from the last command's brake at no more than this rate
+  /// [1/s]; 0 = at once (the first design). Stepping to 0.2 while still rolling below
+  /// hold_speed_mps stopped the thesis truck with a jolt (2.1-2.4 m/s^2 at a plant step after a
+  /// 0.5 m/s^2 stop). 0.4 /s is the thesis truck's 5 m/s^3 comfort jerk limit (issue 13) in
+  /// pedal: 0.2 pedal decelerates it by about 1.96 m/s^2 (T_B / (m R)), so 5 / (1.96 / 0.2) =
+  /// 0.51 /s, rounded down; the full hold is reached in 0.5 s.
+  double hold_brake_rate_per_s = 0.4;
 
   // Set-point ramp (off by default): the reference the PI tracks moves towards v_ref at no more
   // than these rates. 0 = that direction unlimited (today's step reference) [m/s^2].
