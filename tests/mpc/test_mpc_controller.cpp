@@ -163,15 +163,14 @@ TEST(MpcController, AccelerationBoundBinds) {
   for (const auto& u : r.u_pred) EXPECT_LE(u[kAccel], 1.0 + 1e-9);
 }
 
-TEST(MpcController, SteeringStepIsRateLimited) {
-  const auto params = vehicle::loadDefaultTruck();
+// A consistent reference whose steering steps from 0 to 0.3 rad at once: only a rate-limited
+// ramp of max_step per step can follow it; the first step is max_step and no step exceeds it.
+void expectSteeringRampOf(const vehicle::VehicleParams& params, double max_step) {
   const vehicle::BicycleModel model(params);
   MpcSettings s;
   s.lateral_accel_limit = false;
   s.rate_weight_diag.setZero();  // the hard rate limit alone decides the first step
   MpcController mpc(params, s);
-  // A consistent reference whose steering steps from 0 to 0.3 rad at once: only a rate-limited
-  // ramp of 3 rad/s * 0.05 s = 0.15 rad per step can follow it.
   testing::ConsistentReference ref;
   State z = State::Zero();
   z[kVx] = 10.0;
@@ -182,7 +181,6 @@ TEST(MpcController, SteeringStepIsRateLimited) {
   }
   const auto& r = mpc.step(window(ref, 0, s.horizon, ref.z[0], Input::Zero()));
   ASSERT_EQ(r.status, MpcStatus::kOptimal);
-  const double max_step = s.steer_rate_max_rad_s * s.dt_s;
   EXPECT_NEAR(r.u[kSteer], max_step, 1e-9);
   double prev = 0.0;
   for (const auto& u : r.u_pred) {
@@ -191,35 +189,19 @@ TEST(MpcController, SteeringStepIsRateLimited) {
   }
 }
 
+// The settings' 3 rad/s: 0.15 rad per step.
+TEST(MpcController, SteeringStepIsRateLimited) {
+  expectSteeringRampOf(vehicle::loadDefaultTruck(), MpcSettings{}.steer_rate_max_rad_s * kDt);
+}
+
 // A vehicle's steering actuator bounds the commanded rate: with rate_limit_rad_s = 0.35 the
 // controller steps by at most 0.35 rad/s * T_s, not by the settings' 3 rad/s (the command the
 // actuator cannot follow is a prediction the truck does not get).
 TEST(MpcController, NeverCommandsFasterThanTheVehiclesSteeringActuator) {
   auto params = vehicle::loadDefaultTruck();
   params.steering.rate_limit_rad_s = 0.35;
-  const vehicle::BicycleModel model(params);
-  MpcSettings s;
-  s.lateral_accel_limit = false;
-  s.rate_weight_diag.setZero();
-  MpcController mpc(params, s);
-  EXPECT_EQ(mpc.settings().steer_rate_max_rad_s, 0.35);
-  testing::ConsistentReference ref;
-  State z = State::Zero();
-  z[kVx] = 10.0;
-  for (int i = 0; i < 40; ++i) {
-    ref.z.push_back(z);
-    ref.u.push_back(Input(0.0, 0.3));
-    z = model.step(z, Input(0.0, 0.3), kDt);
-  }
-  const auto& r = mpc.step(window(ref, 0, s.horizon, ref.z[0], Input::Zero()));
-  ASSERT_EQ(r.status, MpcStatus::kOptimal);
-  const double max_step = 0.35 * s.dt_s;
-  EXPECT_NEAR(r.u[kSteer], max_step, 1e-9);
-  double prev = 0.0;
-  for (const auto& u : r.u_pred) {
-    EXPECT_LE(std::abs(u[kSteer] - prev), max_step + 1e-9);
-    prev = u[kSteer];
-  }
+  EXPECT_EQ(MpcController(params, MpcSettings{}).settings().steer_rate_max_rad_s, 0.35);
+  expectSteeringRampOf(params, 0.35 * kDt);
 }
 
 // Issue 13 item 1: the steering step under the zero-order hold spends the a_y budget. From 3.5 m
