@@ -21,18 +21,21 @@ BicyclePrediction::BicyclePrediction(const vehicle::VehicleParams& params,
 }
 
 double BicyclePrediction::steeringStepShare(double vx_mps, double dt_s) const noexcept {
-  const double v = std::abs(vx_mps);
-  const double ta = steering_lag_s_;
-  // tau_r = sigma / v; at standstill the relaxation never completes (share 0 if sigma > 0).
-  if (relaxation_m_ > 0.0 && !(v > 0.0)) return 0.0;
-  const double tr = relaxation_m_ > 0.0 ? relaxation_m_ / v : 0.0;
   if (!(dt_s > 0.0)) return 0.0;
-  if (ta <= 0.0 && tr <= 0.0) return 1.0;
-  if (ta <= 0.0 || tr <= 0.0) return 1.0 - std::exp(-dt_s / std::max(ta, tr));
-  if (std::abs(ta - tr) < 1e-9 * std::max(ta, tr)) {
-    return 1.0 - (1.0 + dt_s / ta) * std::exp(-dt_s / ta);
+  // In rates (1/tau), so that a tyre lag that never completes (v -> 0) gives 0, not inf / inf:
+  // a = 1 / tau_a, b = v / sigma; a lag that is absent has no rate.
+  const bool actuator = steering_lag_s_ > 0.0, tyre = relaxation_m_ > 0.0;
+  const double a = actuator ? 1.0 / steering_lag_s_ : 0.0;
+  const double b = tyre ? std::abs(vx_mps) / relaxation_m_ : 0.0;
+  if (tyre && !(b >= 0.0)) return 0.0;  // NaN speed
+  if (!actuator && !tyre) return 1.0;
+  if (!actuator || !tyre) return 1.0 - std::exp(-(actuator ? a : b) * dt_s);
+  if (std::abs(a - b) <= 1e-6 * std::max(a, b)) {  // equal lags: 1 - (1 + r t) e^(-r t)
+    const double r = 0.5 * (a + b);
+    return 1.0 - (1.0 + r * dt_s) * std::exp(-r * dt_s);
   }
-  return 1.0 - (ta * std::exp(-dt_s / ta) - tr * std::exp(-dt_s / tr)) / (ta - tr);
+  // 1 - (tau_a e^(-t/tau_a) - tau_r e^(-t/tau_r)) / (tau_a - tau_r), in rates.
+  return 1.0 - (a * std::exp(-b * dt_s) - b * std::exp(-a * dt_s)) / (a - b);
 }
 
 void BicyclePrediction::continuous(const State& z, const Input& u, StateMatrix& A, InputMatrix& B,

@@ -58,7 +58,7 @@ Pedals CruiseController::update(double v_ref_mps, double v_mps, double dt_s,
     double brake = params_.hold_brake;
     if (params_.hold_brake_rate_per_s > 0.0) {
       const double last_brake = command_ < 0.0 ? -command_ : 0.0;
-      brake = std::min(brake, last_brake + params_.hold_brake_rate_per_s * dt_s);
+      brake = std::min(brake, last_brake + params_.hold_brake_rate_per_s * std::max(dt_s, 0.0));
     }
     command_ = -brake;
     reference_ = v_ref_mps;

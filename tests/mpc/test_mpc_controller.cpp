@@ -206,10 +206,12 @@ TEST(MpcController, NeverCommandsFasterThanTheVehiclesSteeringActuator) {
 
 // Issue 13 item 1: the steering step under the zero-order hold spends the a_y budget. From 3.5 m
 // off a straight path at 10 m/s (v_y = yaw rate = 0, so the steady a_y v_x psi_dot is zero at the
-// step) the first step's jump of v_y_dot, p g |delta_0 - delta_prev|, stays within a_y,max: g =
-// d v_y_dot / d delta of the bicycle model, p = 1 - exp(-v_x T_s / sigma) the share of it the
-// tyre relaxation lets through in one hold. Without the step term the steady row leaves the first
-// step to the rate limit, 0.15 rad (7.07 m/s^2 at a plant step of the four-wheel plant).
+// step) the first step's jump of v_y_dot, p g |delta_0 - delta_prev|, is what the a_y row bounds:
+// g = d v_y_dot / d delta of the bicycle model (table 5.1 tyres: 17.7 per rad), p = 1 -
+// exp(-v_x T_s / sigma) the share of it the tyre relaxation lets through in one hold (0.565).
+// The rate limit is raised to 20 rad/s so that the budget, 2 / (p g) = 0.200 rad, binds before
+// it (at 3 rad/s the rate limit's 0.15 rad would decide). Without the step term the steady row
+// lets the first step go far beyond the budget.
 TEST(MpcController, FirstSteeringStepStaysWithinTheLateralAccelBudget) {
   const auto params = vehicle::loadDefaultTruck();
   ASSERT_GT(params.tyre.relaxation_length_m, 0.0);
@@ -229,25 +231,25 @@ TEST(MpcController, FirstSteeringStepStaysWithinTheLateralAccelBudget) {
   InputMatrix B;
   model.jacobians(ref.z[0], Input::Zero(), A, B);
   const double p = 1.0 - std::exp(-10.0 * kDt / params.tyre.relaxation_length_m);
-  const double jump_per_rad = p * B(kVy, kSteer);
+  const double budget_rad = 2.0 / (p * B(kVy, kSteer));
   auto first_steer = [&](const MpcSettings& s) {
     MpcController mpc(params, s);
     const auto& r = mpc.step(window(ref, 0, s.horizon, z0, Input::Zero()));
     EXPECT_EQ(r.status, MpcStatus::kOptimal);
     return r.u[kSteer];
   };
-  MpcSettings s;           // the defaults: the complete a_y at 10 m/s
+  MpcSettings s;  // the defaults: the complete a_y at 10 m/s
+  s.steer_rate_max_rad_s = 20.0;
+  ASSERT_GT(s.steer_rate_max_rad_s * s.dt_s, 2.0 * budget_rad);
   MpcSettings steady = s;  // the steady row at 10 m/s (the blend of 10-14 m/s)
   steady.lateral_accel_transient_from_mps = 10.0;
   steady.lateral_accel_transient_full_mps = 14.0;
   for (const MpcSettings& c : {s, steady}) {
-    const double d = first_steer(c);
-    EXPECT_LT(d, -0.005);  // it steers back towards the path
-    EXPECT_LE(jump_per_rad * std::abs(d), s.lateral_accel_max_mps2 + 1e-6);
+    EXPECT_NEAR(first_steer(c), -budget_rad, 1e-3 * budget_rad);  // the budget binds
   }
-  // The contrast: the steady row without the step term leaves the first step to the rate limit.
+  // The contrast: the steady row without the step term lets the first step exceed it.
   steady.lateral_accel_steering_step = false;
-  EXPECT_NEAR(first_steer(steady), -s.steer_rate_max_rad_s * s.dt_s, 1e-6);
+  EXPECT_LT(first_steer(steady), -2.0 * budget_rad);
 }
 
 TEST(MpcController, NeverPredictedCloserThanSafeDistanceToSlowerVehicle) {

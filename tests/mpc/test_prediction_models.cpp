@@ -256,6 +256,15 @@ TEST(BicyclePredictionShare, SteeringStepShareIsTheStepResponseOfBothLags) {
   }
   EXPECT_EQ(share(0.0, 0.0, 10.0, 0.05), 1.0);
   EXPECT_EQ(share(0.0, 0.6, 0.0, 0.05), 0.0);
+  EXPECT_EQ(share(0.15, 0.6, 0.0, 0.05), 0.0);     // the tyre never responds at standstill
+  EXPECT_EQ(share(0.15, 0.6, 1e-310, 0.05), 0.0);  // nor at a denormal speed (no inf / inf)
+  EXPECT_EQ(share(0.15, 0.6, 10.0, 0.0), 0.0);
+  EXPECT_EQ(share(0.15, 0.6, -10.0, 0.05), share(0.15, 0.6, 10.0, 0.05));  // reversing
+  // Lags equal and nearly equal (tau_r = 0.6 / 4 = 0.15 s): the closed form's limit.
+  EXPECT_NEAR(share(0.15, 0.6, 4.0, 0.05), integrated(0.15, 0.6, 4.0, 0.05), 1e-9);
+  EXPECT_NEAR(share(0.15, 0.6, 4.0 * (1.0 + 1e-7), 0.05), integrated(0.15, 0.6, 4.0, 0.05), 1e-8);
+  EXPECT_NEAR(share(0.15, 0.6, 4.0 * (1.0 + 1e-4), 0.05),
+              integrated(0.15, 0.6, 4.0 * (1.0 + 1e-4), 0.05), 1e-9);
   // The single lag in closed form: 1 - exp(-v T / sigma).
   EXPECT_NEAR(share(0.0, 0.6, 10.0, 0.05), 1.0 - std::exp(-10.0 * 0.05 / 0.6), 1e-15);
 }

@@ -160,7 +160,8 @@ struct MpcSettings {
   double comfort_decel_weight = 1e4;  ///< braking harder than accel_min_mps2 [per m/s^2]
   /// Standstill: below this speed, a plan that does not move off (its speed at the end of the
   /// horizon stays below drive_off_speed_mps) is replaced by holding the brake at
-  /// standstill_hold_decel_mps2: no creep at rest. Safety layer only.
+  /// (1 - v_x / standstill_speed_mps) standstill_hold_decel_mps2, the whole at rest: no creep at
+  /// rest, no jolt while still rolling. Safety layer only.
   double standstill_speed_mps = 0.1;        ///< [m/s]
   double drive_off_speed_mps = 0.3;         ///< [m/s]
   double standstill_hold_decel_mps2 = 1.0;  ///< [m/s^2]

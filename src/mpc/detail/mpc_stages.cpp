@@ -224,6 +224,7 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
     Eigen::Matrix<double, 1, kNumInputs> gu;
     Eigen::Matrix<double, 1, kNumStates> gz_t;  // the v_y_dot part of gz
     State plan_minus_ref = State::Zero();
+    double g_steer = lin[i].B_c(kVy, kSteer);  // d v_y_dot / d delta where the row is linearised
     double a0 = 0.0;
     const double w = transientWeight(s, zr[kVx]);  // on v_y_dot: 0 = the steady part alone
     if (w > 0.0 && prev.fresh()) {
@@ -240,6 +241,7 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
       gz = gz_t + zp[kVx] * Ap.row(kPsi);
       gz(kVx) += fp[kPsi];
       gu = w * Bp.row(kVy) + zp[kVx] * Bp.row(kPsi);
+      g_steer = Bp(kVy, kSteer);
       State dz = zr - zp;
       dz[kPsi] = wrapAngle(dz[kPsi]);
       plan_minus_ref = -dz;
@@ -258,7 +260,7 @@ void lateralAccelRows(const PredictionModel& model, const MpcSettings& s, const 
     // row already holds w g delta_i through v_y_dot, so it adds (p - w) g (delta_i - delta_{i-1}).
     double c_step = 0.0;
     if (s.lateral_accel_steering_step) {
-      c_step = (model.steeringStepShare(zr[kVx], s.dt_s) - w) * lin[i].B_c(kVy, kSteer);
+      c_step = (model.steeringStepShare(zr[kVx], s.dt_s) - w) * g_steer;
     }
     const double steer_before = i == 0 ? in.u_prev[kSteer] : in.u_ref[i - 1][kSteer];
     gu(kSteer) += c_step;
